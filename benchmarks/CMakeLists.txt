@@ -1,0 +1,12 @@
+# One Google Benchmark program per bench_*.cpp.
+find_package(benchmark REQUIRED)
+file(GLOB MLPSLAM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src IN LISTS MLPSLAM_BENCH_SOURCES)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE mlpslam mlpslam_development benchmark::benchmark)
+  if(TARGET mlpslam::opencv)
+    target_link_libraries(${name} PRIVATE mlpslam::opencv)
+  endif()
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endforeach()

@@ -1,0 +1,21 @@
+#pragma once
+/// @file mlpslam.hpp
+/// Umbrella header of the core library (Eigen only).
+
+#include <mlpslam/aligned.hpp>
+#include <mlpslam/atomic_file.hpp>
+#include <mlpslam/camera.hpp>
+#include <mlpslam/concepts.hpp>
+#include <mlpslam/dataset.hpp>
+#include <mlpslam/depth_filter.hpp>
+#include <mlpslam/error.hpp>
+#include <mlpslam/error_features.hpp>
+#include <mlpslam/features.hpp>
+#include <mlpslam/frame.hpp>
+#include <mlpslam/geometry.hpp>
+#include <mlpslam/image.hpp>
+#include <mlpslam/metrics.hpp>
+#include <mlpslam/normalization.hpp>
+#include <mlpslam/random.hpp>
+#include <mlpslam/types.hpp>
+#include <mlpslam/version.hpp>

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.23)
+project(mlpslam_consumer LANGUAGES CXX)
+find_package(mlpslam 0.1 REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE mlpslam::mlpslam)
