@@ -220,6 +220,23 @@ TEST_CASE("temporal matching of a known image shift, with and without prediction
     check_matches(matches, indices, prev.size() * 4 / 10);
     CHECK(frontend.last_timings().temporal_ms > 0);
 
+    // The same pairs as cv::BFMatcher with the same ratio test and cross-check, and the same
+    // result on a second call (no state carried between calls).
+    cv::BFMatcher bf(cv::NORM_HAMMING);
+    std::vector<std::vector<cv::DMatch>> knn;
+    std::vector<cv::DMatch> back;
+    bf.knnMatch(prev.descriptors, cur.descriptors, knn, 2);
+    bf.match(cur.descriptors, prev.descriptors, back);
+    std::vector<std::pair<int, int>> reference;
+    for (const auto& k : knn)
+        if (k.size() == 2 && k[0].distance <= 100.0f && k[0].distance < 0.8f * k[1].distance &&
+            back[static_cast<std::size_t>(k[0].trainIdx)].trainIdx == k[0].queryIdx)
+            reference.emplace_back(k[0].queryIdx, k[0].trainIdx);
+    CHECK(indices == reference);
+    std::vector<std::pair<int, int>> again;
+    frontend.match(prev, cur, nullptr, matches, &again);
+    CHECK(again == indices);
+
     // A fronto-parallel plane at z = bf / d: the shift (-sx, -sy) is a translation of (-sx, -sy) z / f.
     // The prediction is off by 2 px to exercise the search window.
     const double z = cam.bf() / disparity_px;

@@ -104,6 +104,41 @@ inline constexpr int kRotationBins = 30;
     return d;
 }
 
+/// Hamming distances of one 32-byte descriptor to `n` descriptors `step` bytes apart.
+inline void hamming256_row_portable(const std::uint8_t* query, const std::uint8_t* base, std::size_t step, int n,
+                                    int* out) noexcept {
+    for (int j = 0; j < n; ++j) out[j] = hamming256(query, base + static_cast<std::size_t>(j) * step);
+}
+
+#if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
+/// hamming256_row_portable compiled for the POPCNT instruction (about 4x faster); called only
+/// when the CPU has it.
+__attribute__((target("popcnt"))) inline void hamming256_row_popcnt(const std::uint8_t* query, const std::uint8_t* base,
+                                                                    std::size_t step, int n, int* out) noexcept {
+    std::uint64_t q[4];
+    std::memcpy(q, query, 32);
+    for (int j = 0; j < n; ++j) {
+        std::uint64_t x[4];
+        std::memcpy(x, base + static_cast<std::size_t>(j) * step, 32);
+        out[j] = __builtin_popcountll(q[0] ^ x[0]) + __builtin_popcountll(q[1] ^ x[1]) +
+                 __builtin_popcountll(q[2] ^ x[2]) + __builtin_popcountll(q[3] ^ x[3]);
+    }
+}
+#endif
+
+/// Hamming distances of one descriptor to a block of descriptors; picks the POPCNT kernel at run
+/// time when the CPU has it (a per-call dispatch, no build flag needed).
+inline void hamming256_row(const std::uint8_t* query, const std::uint8_t* base, std::size_t step, int n, int* out) noexcept {
+#if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
+    static const bool has_popcnt = __builtin_cpu_supports("popcnt");
+    if (has_popcnt) {
+        hamming256_row_popcnt(query, base, step, n, out);
+        return;
+    }
+#endif
+    hamming256_row_portable(query, base, step, n, out);
+}
+
 /// Number of features per pyramid level: a geometric series with ratio 1 / scale_factor summing to
 /// `total` (ORB-SLAM2's distribution; area-proportional would be 1 / scale^2).
 [[nodiscard]] inline std::vector<int> features_per_level(int total, int levels, float scale_factor) {
@@ -496,17 +531,43 @@ private:
             }
     }
 
+    /// Brute force over all pairs in one pass: best and second best current keypoint per previous
+    /// keypoint (ratio test), best previous keypoint per current keypoint (mutual check).
     void match_by_descriptor(const StereoFrame& previous, const StereoFrame& current) {
-        cv::BFMatcher matcher(cv::NORM_HAMMING, false);
-        matcher.knnMatch(previous.descriptors, current.descriptors, knn_, 2);
-        if (config_.mutual_check) matcher.match(current.descriptors, previous.descriptors, backward_);
-        for (const auto& m : knn_) {
-            if (m.empty()) continue;
-            const cv::DMatch& best = m[0];
-            if (best.distance > static_cast<float>(config_.stereo_hamming_high)) continue;
-            if (m.size() > 1 && !(best.distance < config_.ratio * m[1].distance)) continue;
-            if (config_.mutual_check && backward_[static_cast<std::size_t>(best.trainIdx)].trainIdx != best.queryIdx) continue;
-            pairs_.emplace_back(best.queryIdx, best.trainIdx);
+        const int np = previous.descriptors.rows, nc = current.descriptors.rows;
+        best_prev_.assign(static_cast<std::size_t>(nc), -1);
+        best_dist_.assign(static_cast<std::size_t>(nc), std::numeric_limits<int>::max());
+        row_best_.assign(static_cast<std::size_t>(np), {-1, std::numeric_limits<int>::max(), std::numeric_limits<int>::max()});
+        row_dist_.resize(static_cast<std::size_t>(nc));
+        const std::uint8_t* base = nc > 0 ? current.descriptors.ptr<std::uint8_t>(0) : nullptr;
+        const std::size_t step = current.descriptors.step[0];
+        for (int ip = 0; ip < np; ++ip) {
+            detail::hamming256_row(previous.descriptors.ptr<std::uint8_t>(ip), base, step, nc, row_dist_.data());
+            int best = std::numeric_limits<int>::max(), second = best, best_ic = -1;
+            for (int ic = 0; ic < nc; ++ic) {
+                const int d = row_dist_[static_cast<std::size_t>(ic)];
+                if (d < best) {
+                    second = best;
+                    best = d;
+                    best_ic = ic;
+                } else if (d < second) {
+                    second = d;
+                }
+                if (d < best_dist_[static_cast<std::size_t>(ic)]) {
+                    best_dist_[static_cast<std::size_t>(ic)] = d;
+                    best_prev_[static_cast<std::size_t>(ic)] = ip;
+                }
+            }
+            row_best_[static_cast<std::size_t>(ip)] = {best_ic, best, second};
+        }
+        for (int ip = 0; ip < np; ++ip) {
+            const auto [ic, best, second] = row_best_[static_cast<std::size_t>(ip)];
+            if (ic < 0 || best > config_.stereo_hamming_high) continue;
+            if (second != std::numeric_limits<int>::max() &&
+                !(static_cast<float>(best) < config_.ratio * static_cast<float>(second)))
+                continue;
+            if (config_.mutual_check && best_prev_[static_cast<std::size_t>(ic)] != ip) continue;
+            pairs_.emplace_back(ip, ic);
         }
     }
 
@@ -609,9 +670,8 @@ private:
     std::vector<float> cell_max_;
     std::vector<std::vector<int>> row_index_, grid_;
     std::vector<std::pair<int, int>> sad_of_;
-    std::vector<int> sad_values_, best_prev_, best_dist_;
-    std::vector<std::vector<cv::DMatch>> knn_;
-    std::vector<cv::DMatch> backward_;
+    std::vector<int> sad_values_, best_prev_, best_dist_, row_dist_;
+    std::vector<std::array<int, 3>> row_best_;
     std::vector<std::pair<int, int>> pairs_;
 };
 
