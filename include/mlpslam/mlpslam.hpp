@@ -17,5 +17,6 @@
 #include <mlpslam/metrics.hpp>
 #include <mlpslam/normalization.hpp>
 #include <mlpslam/random.hpp>
+#include <mlpslam/trajectory.hpp>
 #include <mlpslam/types.hpp>
 #include <mlpslam/version.hpp>
