@@ -170,18 +170,26 @@ inline void distribute_quadtree(std::vector<cv::KeyPoint>& kps, int target, floa
         int depth;
         std::vector<int> idx;
     };
-    // Top of the queue: smallest depth, then most points.
-    auto later = [](const Node& a, const Node& b) {
-        return a.depth != b.depth ? a.depth > b.depth : a.idx.size() < b.idx.size();
+    // Nodes live in `nodes`; the queue holds indices, its top the smallest depth, then most points.
+    std::vector<Node> nodes;
+    auto later = [&nodes](std::size_t a, std::size_t b) {
+        const Node& na = nodes[a];
+        const Node& nb = nodes[b];
+        return na.depth != nb.depth ? na.depth > nb.depth : na.idx.size() < nb.idx.size();
     };
-    std::priority_queue<Node, std::vector<Node>, decltype(later)> open(later);
-    std::vector<Node> done;
+    std::priority_queue<std::size_t, std::vector<std::size_t>, decltype(later)> open(later);
+    std::size_t finished = 0;  // nodes that are never split (one point, or below a pixel)
+    std::vector<std::size_t> done;
     auto add = [&](Node&& n) {
         if (n.idx.empty()) return;
-        if (n.idx.size() == 1 || (n.x1 - n.x0) < 1.0f || (n.y1 - n.y0) < 1.0f)
-            done.push_back(std::move(n));
-        else
-            open.push(std::move(n));
+        nodes.push_back(std::move(n));
+        const Node& back = nodes.back();
+        if (back.idx.size() == 1 || (back.x1 - back.x0) < 1.0f || (back.y1 - back.y0) < 1.0f) {
+            done.push_back(nodes.size() - 1);
+            ++finished;
+        } else {
+            open.push(nodes.size() - 1);
+        }
     };
     // Initial nodes: about square, as many across as the aspect ratio.
     const int across = std::max(1, static_cast<int>(std::lround((x1 - x0) / std::max(y1 - y0, 1.0f))));
@@ -198,9 +206,11 @@ inline void distribute_quadtree(std::vector<cv::KeyPoint>& kps, int target, floa
         }
         for (auto& n : init) add(std::move(n));
     }
-    while (!open.empty() && open.size() + done.size() < static_cast<std::size_t>(target)) {
-        Node n = open.top();
+    while (!open.empty() && open.size() + finished < static_cast<std::size_t>(target)) {
+        const std::size_t top = open.top();
         open.pop();
+        const Node n = std::move(nodes[top]);
+        nodes[top].idx.clear();
         const float xm = 0.5f * (n.x0 + n.x1), ym = 0.5f * (n.y0 + n.y1);
         std::array<Node, 4> child{Node{n.x0, n.y0, xm, ym, n.depth + 1, {}}, Node{xm, n.y0, n.x1, ym, n.depth + 1, {}},
                                   Node{n.x0, ym, xm, n.y1, n.depth + 1, {}}, Node{xm, ym, n.x1, n.y1, n.depth + 1, {}}};
@@ -210,18 +220,18 @@ inline void distribute_quadtree(std::vector<cv::KeyPoint>& kps, int target, floa
         }
         for (auto& c : child) add(std::move(c));
     }
+    while (!open.empty()) {
+        done.push_back(open.top());
+        open.pop();
+    }
     std::vector<cv::KeyPoint> kept;
-    kept.reserve(open.size() + done.size());
-    auto keep_best = [&](const Node& n) {
+    kept.reserve(done.size());
+    for (std::size_t d : done) {
+        const Node& n = nodes[d];
         int best = n.idx.front();
         for (int k : n.idx)
             if (kps[static_cast<std::size_t>(k)].response > kps[static_cast<std::size_t>(best)].response) best = k;
         kept.push_back(kps[static_cast<std::size_t>(best)]);
-    };
-    for (const auto& n : done) keep_best(n);
-    while (!open.empty()) {
-        keep_best(open.top());
-        open.pop();
     }
     if (static_cast<int>(kept.size()) > target) {
         std::nth_element(kept.begin(), kept.begin() + target, kept.end(),
@@ -387,21 +397,35 @@ private:
             if (img.cols <= 2 * detail::kOrbEdge + 1 || img.rows <= 2 * detail::kOrbEdge + 1) continue;
             const cv::Rect roi(border, border, img.cols - 2 * border, img.rows - 2 * border);
             level_kps_.clear();
-            // One FAST pass at the low threshold; in each cell, keep only the corners above the high
-            // threshold when there are any. With non-maximum suppression this selects the same corners
-            // as running FAST per cell at the high threshold and falling back to the low one.
-            cv::FAST(img(roi), level_kps_, config_.min_fast_threshold, true);
+            // ORB-SLAM2's scheme: FAST at the high threshold over the level, then at the low
+            // threshold in each grid cell where the high one found nothing.
+            const cv::Mat region = img(roi);
+            cv::FAST(region, level_kps_, config_.fast_threshold, true);
             const int cells_x = std::max(1, roi.width / detail::kFastCellPx);
             const int cells_y = std::max(1, roi.height / detail::kFastCellPx);
-            cell_max_.assign(static_cast<std::size_t>(cells_x * cells_y), 0.0f);
             auto cell_of = [&](const cv::KeyPoint& k) {
                 const int cx = std::min(static_cast<int>(k.pt.x) * cells_x / roi.width, cells_x - 1);
                 const int cy = std::min(static_cast<int>(k.pt.y) * cells_y / roi.height, cells_y - 1);
                 return static_cast<std::size_t>(cy * cells_x + cx);
             };
-            for (const auto& k : level_kps_) cell_max_[cell_of(k)] = std::max(cell_max_[cell_of(k)], k.response);
-            const float high = static_cast<float>(config_.fast_threshold);
-            std::erase_if(level_kps_, [&](const cv::KeyPoint& k) { return cell_max_[cell_of(k)] >= high && k.response < high; });
+            cell_count_.assign(static_cast<std::size_t>(cells_x * cells_y), 0);
+            for (const auto& k : level_kps_) ++cell_count_[cell_of(k)];
+            for (int cy = 0; cy < cells_y; ++cy)
+                for (int cx = 0; cx < cells_x; ++cx) {
+                    const std::size_t cell = static_cast<std::size_t>(cy * cells_x + cx);
+                    if (cell_count_[cell] > 0) continue;
+                    // The cell plus FAST's 3-pixel ring (and one pixel for the integer cell edges).
+                    const int x0 = cx * roi.width / cells_x - 4, x1 = (cx + 1) * roi.width / cells_x + 4;
+                    const int y0 = cy * roi.height / cells_y - 4, y1 = (cy + 1) * roi.height / cells_y + 4;
+                    const cv::Rect sub = cv::Rect(x0, y0, x1 - x0, y1 - y0) & cv::Rect(0, 0, roi.width, roi.height);
+                    cell_kps_.clear();
+                    cv::FAST(region(sub), cell_kps_, config_.min_fast_threshold, true);
+                    for (auto& k : cell_kps_) {
+                        k.pt.x += static_cast<float>(sub.x);
+                        k.pt.y += static_cast<float>(sub.y);
+                        if (cell_of(k) == cell) level_kps_.push_back(k);
+                    }
+                }
             for (auto& k : level_kps_) {
                 k.pt.x += static_cast<float>(border);
                 k.pt.y += static_cast<float>(border);
@@ -666,8 +690,8 @@ private:
     // Buffers reused between calls.
     cv::Mat gray_left_, gray_right_;
     std::vector<cv::Mat> left_pyramid_, right_pyramid_;
-    std::vector<cv::KeyPoint> right_keypoints_, level_kps_;
-    std::vector<float> cell_max_;
+    std::vector<cv::KeyPoint> right_keypoints_, level_kps_, cell_kps_;
+    std::vector<int> cell_count_;
     std::vector<std::vector<int>> row_index_, grid_;
     std::vector<std::pair<int, int>> sad_of_;
     std::vector<int> sad_values_, best_prev_, best_dist_, row_dist_;
