@@ -323,3 +323,21 @@ TEST_CASE("frontend on the first frame of the shared KITTI raw drive", "[fronten
     CHECK(median(depths) < 40.0);
     for (float z : depths) CHECK(z >= 0.1f);
 }
+
+TEST_CASE("Hamming kernels agree with cv::norm", "[frontend]") {
+    cv::Mat a(1, 32, CV_8U), b(300, 32, CV_8U);
+    cv::randu(a, 0, 256);
+    cv::randu(b, 0, 256);
+    b.row(7).setTo(0);
+    a.copyTo(b.row(11));
+    std::vector<int> fast(300), portable(300);
+    mlpslam::opencv::detail::hamming256_row(a.ptr(0), b.ptr(0), b.step[0], 300, fast.data());
+    mlpslam::opencv::detail::hamming256_row_portable(a.ptr(0), b.ptr(0), b.step[0], 300, portable.data());
+    for (int j = 0; j < 300; ++j) {
+        const int reference = static_cast<int>(cv::norm(a, b.row(j), cv::NORM_HAMMING));
+        CHECK(fast[static_cast<std::size_t>(j)] == reference);
+        CHECK(portable[static_cast<std::size_t>(j)] == reference);
+        CHECK(mlpslam::opencv::detail::hamming256(a.ptr(0), b.ptr(j)) == reference);
+    }
+    CHECK(fast[11] == 0);
+}

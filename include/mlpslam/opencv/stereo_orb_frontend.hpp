@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -99,7 +100,7 @@ inline constexpr int kRotationBins = 30;
         std::uint64_t x, y;
         std::memcpy(&x, a + i, 8);
         std::memcpy(&y, b + i, 8);
-        d += __builtin_popcountll(x ^ y);
+        d += std::popcount(x ^ y);
     }
     return d;
 }
