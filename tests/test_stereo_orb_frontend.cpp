@@ -5,11 +5,13 @@
 
 #include <mlpslam/opencv/stereo_orb_frontend.hpp>
 #include <mlpslam/random.hpp>
+#include <mlpslam/trajectory.hpp>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 using mlpslam::opencv::OrbFrontendConfig;
@@ -322,6 +324,60 @@ TEST_CASE("frontend on the first frame of the shared KITTI raw drive", "[fronten
     CHECK(median(depths) > 5.0);
     CHECK(median(depths) < 40.0);
     for (float z : depths) CHECK(z >= 0.1f);
+
+    // Frame 0 -> 1: descriptor matching, a motion from its 3-D/3-D matches (Umeyama with median
+    // trimming), then matching by projection with that motion, which must agree with it.
+    const auto next_left = drive / "image_00" / "data" / "0000000001.png";
+    const auto next_right = drive / "image_01" / "data" / "0000000001.png";
+    for (const auto& p : {next_left, next_right})
+        if (!std::filesystem::exists(p)) FAIL("missing shared data file " << p.string());
+    const StereoFrame g = frontend.process(cv::imread(next_left.string(), cv::IMREAD_GRAYSCALE),
+                                           cv::imread(next_right.string(), cv::IMREAD_GRAYSCALE));
+    std::vector<mlpslam::Correspondence> by_descriptor, by_projection;
+    std::vector<std::pair<int, int>> idx_descriptor, idx_projection;
+    frontend.match(f, g, nullptr, by_descriptor, &idx_descriptor);
+    CHECK(by_descriptor.size() >= 400);
+    std::vector<Eigen::Vector3d> src, dst;
+    for (std::size_t i = 0; i < by_descriptor.size(); ++i) {
+        const auto& c = by_descriptor[i];
+        const float z2 = g.depth_m[static_cast<std::size_t>(idx_descriptor[i].second)];
+        if (c.depth1_m > 0 && c.depth1_m < 30 && z2 > 0 && z2 < 30) {
+            src.push_back(cam.back_project(c.u1, c.v1, c.depth1_m));
+            dst.push_back(cam.back_project(c.u2, c.v2, z2));
+        }
+    }
+    REQUIRE(src.size() >= 30);
+    mlpslam::Similarity motion;
+    for (int round = 0; round < 4; ++round) {
+        std::vector<Eigen::Vector3d> s_in, d_in;
+        std::vector<double> r;
+        motion = round == 0 ? mlpslam::umeyama_alignment(src, dst, false) : motion;
+        for (std::size_t i = 0; i < src.size(); ++i) r.push_back((motion * src[i] - dst[i]).norm());
+        const double med = median(r);
+        for (std::size_t i = 0; i < src.size(); ++i)
+            if (r[i] < 2.0 * med) {
+                s_in.push_back(src[i]);
+                d_in.push_back(dst[i]);
+            }
+        motion = mlpslam::umeyama_alignment(s_in, d_in, false);
+    }
+    INFO("motion t = " << motion.motion.translation.transpose());
+    CHECK(motion.motion.translation.z() < -0.5);  // driving forward: points come closer
+    CHECK(motion.motion.translation.z() > -2.0);
+    frontend.match(f, g, &motion.motion, by_projection, &idx_projection);
+    std::map<int, int> descriptor_match(idx_descriptor.begin(), idx_descriptor.end());
+    std::size_t common = 0, agree = 0;
+    for (const auto& [ip, ic] : idx_projection) {
+        const auto it = descriptor_match.find(ip);
+        if (it == descriptor_match.end()) continue;
+        ++common;
+        agree += it->second == ic;
+    }
+    INFO("projection matches " << by_projection.size() << ", in common with descriptor matching " << common
+                               << ", agreeing " << agree);
+    CHECK(by_projection.size() >= 400);
+    CHECK(common >= 200);
+    CHECK(agree >= common * 95 / 100);
 }
 
 TEST_CASE("Hamming kernels agree with cv::norm", "[frontend]") {
