@@ -4,6 +4,8 @@
 
 #include <mlpslam/aligned.hpp>
 #include <mlpslam/atomic_file.hpp>
+#include <mlpslam/baselines.hpp>
+#include <mlpslam/box_context.hpp>
 #include <mlpslam/camera.hpp>
 #include <mlpslam/concepts.hpp>
 #include <mlpslam/dataset.hpp>

@@ -1,0 +1,215 @@
+// The baselines as classify-eval methods (svm, pointslot, cfp, epipolar).
+
+#include "mlpslam/eval_methods.hpp"
+
+#include <mlpslam/baselines.hpp>
+#include <mlpslam/error.hpp>
+#ifdef MLPSLAM_HAVE_LIBSVM
+#include <mlpslam/svm.hpp>
+#endif
+
+#include <utility>
+
+namespace mlpslam::cli {
+
+EvalSource EvalSource::load(const std::string& path) {
+    EvalSource s;
+    s.data = read_labelled_csv(path);
+    if (s.data.empty()) throw DataError(path, 0, "no data rows");
+    std::vector<std::size_t> all(s.data.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    s.data.error_features(all, s.errors);
+    if (s.data.extra_index("track")) {
+        s.groups = box_groups(s.data);
+        std::vector<float> u2(s.data.size()), v2(s.data.size());
+        for (std::size_t r = 0; r < s.data.size(); ++r) u2[r] = s.data.rows[r].u2, v2[r] = s.data.rows[r].v2;
+        BoxContextFeatures{}.compute(s.groups->view(), u2, v2, s.box_context);
+    }
+    return s;
+}
+
+EvalPart EvalPart::make(const EvalSource& source, std::vector<std::size_t> rows) {
+    EvalPart p;
+    p.source = &source;
+    p.rows = std::move(rows);
+    gather_points(source.errors, p.rows, p.errors);
+    p.labels.resize(p.rows.size());
+    for (std::size_t k = 0; k < p.rows.size(); ++k) p.labels[k] = source.data.rows[p.rows[k]].label;
+    return p;
+}
+
+void EvalPart::with_box_context(std::span<const BoxContextFeature> selected, FeatureBatch& out) const {
+    if (!source->groups)
+        throw DataError(source->data.source, 0, "no column named 'track': box-context features need it");
+    FeatureBatch context;
+    gather_points(source->box_context, rows, context);
+    append_box_context(errors, context, selected, out);
+}
+
+namespace {
+
+/// e_D only (DS-SLAM's rule).
+class EpipolarMethod final : public EvalMethod {
+public:
+    explicit EpipolarMethod(const MethodSettings& s) : rule_(error_scaling(s.scaling)) {}
+    void fit(const EvalPart& train, const EvalPart&) override { rule_.fit(train.errors, train.labels); }
+    void classify(const EvalPart& part, std::span<std::uint8_t> labels) override { rule_.classify(part.errors, labels); }
+    bool score(const EvalPart& part, std::span<float> scores) override {
+        rule_.dynamic_score(part.errors, scores);
+        return true;
+    }
+    nlohmann::json params() const override {
+        return {{"tau_D", rule_.threshold()}, {"tau_D_px", rule_.threshold_px()}};
+    }
+
+private:
+    EpipolarOnly rule_;
+};
+
+/// e_Re per point (PointSLOT-like).
+class PointSlotMethod final : public EvalMethod {
+public:
+    explicit PointSlotMethod(const MethodSettings& s) : rule_(error_scaling(s.scaling)) {}
+    void fit(const EvalPart& train, const EvalPart&) override { rule_.fit(train.errors, train.labels); }
+    void classify(const EvalPart& part, std::span<std::uint8_t> labels) override { rule_.classify(part.errors, labels); }
+    bool score(const EvalPart& part, std::span<float> scores) override {
+        rule_.dynamic_score(part.errors, scores);
+        return true;
+    }
+    nlohmann::json params() const override {
+        return {{"tau_Re", rule_.threshold()}, {"tau_Re_px2", rule_.threshold_px2()}};
+    }
+
+private:
+    PointSlotLike rule_;
+};
+
+/// DBSCAN on box depths, then e_Re and e_D thresholds (CFP-SLAM-like). eps and min_pts come
+/// from a small grid, thresholds from the sweep, all by training accuracy.
+class CfpMethod final : public EvalMethod {
+public:
+    explicit CfpMethod(const MethodSettings& s) : rule_(error_scaling(s.scaling)) {
+        CfpLikeConfig c;
+        c.combine = s.cfp_or ? CfpCombine::Or : CfpCombine::And;
+        rule_.set_config(c);
+    }
+    void fit(const EvalPart& train, const EvalPart&) override {
+        const EvalSource& src = *train.source;
+        if (!src.groups) throw DataError(src.data.source, 0, "no column named 'track': cfp clusters the depths of each box");
+        std::vector<std::uint8_t> all_mask(src.data.size()), mask(train.size());
+        bool first = true;
+        double best = 0.0;
+        CfpLikeConfig best_config = rule_.config();
+        double best_re = 0.0, best_d = 0.0;
+        for (double eps : {0.25, 0.5, 1.0, 2.0, 4.0}) {
+            for (std::size_t min_pts : {std::size_t{3}, std::size_t{5}}) {
+                CfpLikeConfig c = rule_.config();
+                c.eps_m = eps;
+                c.min_pts = min_pts;
+                rule_.set_config(c);
+                rule_.object_mask(src.groups->view(), all_mask);
+                for (std::size_t k = 0; k < train.size(); ++k) mask[k] = all_mask[train.rows[k]];
+                const double acc = rule_.fit_thresholds(train.errors, mask, train.labels);
+                if (first || acc > best) {
+                    first = false;
+                    best = acc;
+                    best_config = c;
+                    best_re = rule_.threshold_re();
+                    best_d = rule_.threshold_d();
+                }
+            }
+        }
+        rule_.set_config(best_config);
+        rule_.set_thresholds(best_re, best_d);
+        train_accuracy_ = best;
+    }
+    void classify(const EvalPart& part, std::span<std::uint8_t> labels) override {
+        mask_for(part);
+        rule_.classify(part.errors, std::span<const std::uint8_t>(part_mask_), labels);
+    }
+    bool score(const EvalPart& part, std::span<float> scores) override {
+        mask_for(part);
+        rule_.dynamic_score(part.errors, std::span<const std::uint8_t>(part_mask_), scores);
+        return true;
+    }
+    std::size_t timed_points(const EvalPart& part) const override { return part.source->data.size(); }
+    nlohmann::json params() const override {
+        return {{"eps_m", rule_.config().eps_m},
+                {"min_pts", rule_.config().min_pts},
+                {"object_min_fraction", rule_.config().object_min_fraction},
+                {"combine", rule_.config().combine == CfpCombine::And ? "and" : "or"},
+                {"tau_Re", rule_.threshold_re()},
+                {"tau_Re_px2", rule_.threshold_re_px2()},
+                {"tau_D", rule_.threshold_d()},
+                {"tau_D_px", rule_.threshold_d_px()},
+                {"train_accuracy", train_accuracy_}};
+    }
+
+private:
+    // Clusters every box of the part's file (all its points, as a live frame would), then picks
+    // the part's rows.
+    void mask_for(const EvalPart& part) {
+        const EvalSource& src = *part.source;
+        if (!src.groups) throw DataError(src.data.source, 0, "no column named 'track': cfp clusters the depths of each box");
+        all_mask_.resize(src.data.size());
+        rule_.object_mask(src.groups->view(), all_mask_);
+        part_mask_.resize(part.size());
+        for (std::size_t k = 0; k < part.size(); ++k) part_mask_[k] = all_mask_[part.rows[k]];
+    }
+
+    CfpLike rule_;
+    double train_accuracy_ = 0.0;
+    std::vector<std::uint8_t> all_mask_, part_mask_;
+};
+
+#ifdef MLPSLAM_HAVE_LIBSVM
+/// RBF SVM (libsvm), C and gamma by grid search on the validation part.
+class SvmMethod final : public EvalMethod {
+public:
+    explicit SvmMethod(const MethodSettings& s) : settings_(s) {}
+    void fit(const EvalPart& train, const EvalPart& validation) override {
+        SvmGrid grid;
+        grid.max_points = settings_.svm_grid_points;
+        const auto scaling = error_scaling(settings_.scaling);
+        result_ = svm_.fit_grid_search(train.errors, train.labels, validation.errors, validation.labels,
+                                       std::vector<FeatureScaling>(scaling.begin(), scaling.end()), grid);
+    }
+    void classify(const EvalPart& part, std::span<std::uint8_t> labels) override { svm_.classify(part.errors, labels); }
+    bool score(const EvalPart& part, std::span<float> scores) override {
+        svm_.dynamic_score(part.errors, scores);
+        return true;
+    }
+    nlohmann::json params() const override {
+        return {{"C", svm_.c()},
+                {"gamma", svm_.gamma()},
+                {"gamma_choice", result_.gamma_scale ? "scale" : "value"},
+                {"validation_accuracy", result_.validation_accuracy},
+                {"grid_points", result_.grid_points},
+                {"support_vectors", svm_.support_vectors()}};
+    }
+
+private:
+    MethodSettings settings_;
+    Svm svm_;
+    SvmGridResult result_;
+};
+#endif
+
+}  // namespace
+
+std::vector<MethodEntry> eval_methods() {
+    std::vector<MethodEntry> m;
+    // The MLP ("mlp": paper 87.71 / 87.64) and the MLP with box context ("mlp+", no paper
+    // figure; EvalPart::with_box_context gives its inputs) go here, first, in this order.
+#ifdef MLPSLAM_HAVE_LIBSVM
+    m.push_back({"svm", false, 84.19, 84.58, [](const MethodSettings& s) { return std::make_unique<SvmMethod>(s); }});
+#endif
+    m.push_back({"pointslot", false, 81.36, 81.43,
+                 [](const MethodSettings& s) { return std::make_unique<PointSlotMethod>(s); }});
+    m.push_back({"cfp", true, 73.61, 71.10, [](const MethodSettings& s) { return std::make_unique<CfpMethod>(s); }});
+    m.push_back({"epipolar", false, 60.10, 61.32,
+                 [](const MethodSettings& s) { return std::make_unique<EpipolarMethod>(s); }});
+    return m;
+}
+
+}  // namespace mlpslam::cli
