@@ -138,6 +138,17 @@ TEST_CASE("classify-eval --seeds gives mean and std; filters and generalisation 
     REQUIRE(g.status == 0);
     const auto gj = nlohmann::json::parse(g.out);
     CHECK(gj["methods"][0]["accuracy"].get<double>() > 0.6);
+#ifdef MLPSLAM_HAVE_LIBSVM
+    // svm+: the SVM with box-context rows after the errors (the path mlp+ takes)
+    const auto plus = run({"classify-eval", "--data", csv, "--methods", "svm+", "--context-features", "depth_z,depth_m", "--json"});
+    INFO(plus.err);
+    REQUIRE(plus.status == 0);
+    const auto pj = nlohmann::json::parse(plus.out);
+    CHECK(pj["methods"][0]["name"] == "svm+");
+    CHECK(pj["methods"][0]["params"]["context_features"] == nlohmann::json({"depth_z", "depth_m"}));
+    CHECK(pj["methods"][0]["accuracy"].get<double>() > 0.6);
+#endif
+    CHECK(run({"classify-eval", "--data", csv, "--methods", "pointslot", "--context-features", "depth_q"}).status == 2);
     // human output: the Table 1 markdown with the paper's figures
     const auto h = run({"classify-eval", "--data", csv, "--methods", "pointslot,epipolar"});
     REQUIRE(h.status == 0);

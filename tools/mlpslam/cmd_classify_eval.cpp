@@ -35,7 +35,8 @@ struct ClassifyEvalOptions {
     bool drop_ambiguous = false;
     double min_motion_px = -1.0;  // < 0: off
     std::string scaling = "log1p";
-    std::string methods;  // comma-separated, empty = all
+    std::string methods;  // comma-separated, empty = the default set
+    std::string context_features;  // comma-separated, empty = all
     std::size_t svm_grid_points = 3000;
     bool cfp_or = false;
     std::string roc, split_out;
@@ -127,6 +128,12 @@ void classify_eval(Context& context, const ClassifyEvalOptions& o) {
     settings.scaling = parse_feature_scaling(o.scaling);
     settings.svm_grid_points = o.svm_grid_points;
     settings.cfp_or = o.cfp_or;
+    if (!o.context_features.empty()) {
+        settings.context_features.clear();
+        std::stringstream ss(o.context_features);
+        for (std::string name; std::getline(ss, name, ',');)
+            settings.context_features.push_back(parse_box_context_feature(name));
+    }
 
     const EvalSource fit_source = EvalSource::load(generalise ? o.train : o.data);
     std::unique_ptr<EvalSource> test_owned;
@@ -140,7 +147,8 @@ void classify_eval(Context& context, const ClassifyEvalOptions& o) {
     {
         const auto all = eval_methods();
         if (o.methods.empty()) {
-            entries = all;
+            for (const auto& e : all)
+                if (e.by_default) entries.push_back(e);
         } else {
             std::stringstream ss(o.methods);
             std::string name;
@@ -333,7 +341,11 @@ const Register classify_eval_command{"classify-eval", [](CLI::App& app, Context&
     cmd->add_option("--min-motion-px", o->min_motion_px, "Drop dynamic rows with motion_px below this");
     cmd->add_option("--scaling", o->scaling, "Feature transform shared by every method: log1p (e_I, e_Re) or raw")
         ->capture_default_str();
-    cmd->add_option("--methods", o->methods, "Comma-separated methods (default: all)");
+    cmd->add_option("--methods", o->methods,
+                    "Comma-separated methods (default: every paper method; svm+ only when named)");
+    cmd->add_option("--context-features", o->context_features,
+                    "Box-context rows for the + methods: depth_z,depth_robust_z,box_u,box_v,depth_m,group_size "
+                    "(default: all)");
     cmd->add_option("--svm-grid-points", o->svm_grid_points,
                     "Training points per SVM grid-search fit (0 = all; the final fit uses all)")
         ->capture_default_str();

@@ -163,24 +163,37 @@ private:
 };
 
 #ifdef MLPSLAM_HAVE_LIBSVM
-/// RBF SVM (libsvm), C and gamma by grid search on the validation part.
+/// RBF SVM (libsvm), C and gamma by grid search on the validation part; with `with_context`
+/// (svm+) the chosen box-context rows follow the three errors, as mlp+ takes them.
 class SvmMethod final : public EvalMethod {
 public:
-    explicit SvmMethod(const MethodSettings& s) : settings_(s) {}
+    SvmMethod(const MethodSettings& s, bool with_context) : settings_(s), with_context_(with_context) {}
     void fit(const EvalPart& train, const EvalPart& validation) override {
         SvmGrid grid;
         grid.max_points = settings_.svm_grid_points;
-        const auto scaling = error_scaling(settings_.scaling);
-        result_ = svm_.fit_grid_search(train.errors, train.labels, validation.errors, validation.labels,
-                                       std::vector<FeatureScaling>(scaling.begin(), scaling.end()), grid);
+        const auto e = error_scaling(settings_.scaling);
+        std::vector<FeatureScaling> scaling(e.begin(), e.end());
+        if (!with_context_) {
+            result_ = svm_.fit_grid_search(train.errors, train.labels, validation.errors, validation.labels, scaling, grid);
+            return;
+        }
+        scaling.resize(kErrorFeatureCount + settings_.context_features.size(), FeatureScaling::Raw);
+        FeatureBatch t, v;
+        train.with_box_context(settings_.context_features, t);
+        validation.with_box_context(settings_.context_features, v);
+        result_ = svm_.fit_grid_search(t, train.labels, v, validation.labels, scaling, grid);
     }
-    void classify(const EvalPart& part, std::span<std::uint8_t> labels) override { svm_.classify(part.errors, labels); }
+    void classify(const EvalPart& part, std::span<std::uint8_t> labels) override { svm_.classify(input(part), labels); }
     bool score(const EvalPart& part, std::span<float> scores) override {
-        svm_.dynamic_score(part.errors, scores);
+        svm_.dynamic_score(input(part), scores);
         return true;
     }
     nlohmann::json params() const override {
+        nlohmann::json extras = nlohmann::json::array();
+        if (with_context_)
+            for (auto f : settings_.context_features) extras.push_back(kBoxContextFeatureNames[static_cast<std::size_t>(f)]);
         return {{"C", svm_.c()},
+                {"context_features", extras},
                 {"gamma", svm_.gamma()},
                 {"gamma_choice", result_.gamma_scale ? "scale" : "value"},
                 {"validation_accuracy", result_.validation_accuracy},
@@ -189,7 +202,15 @@ public:
     }
 
 private:
+    FeatureView input(const EvalPart& part) {
+        if (!with_context_) return part.errors;
+        part.with_box_context(settings_.context_features, joined_);
+        return joined_;
+    }
+
     MethodSettings settings_;
+    bool with_context_;
+    FeatureBatch joined_;
     Svm svm_;
     SvmGridResult result_;
 };
@@ -202,13 +223,20 @@ std::vector<MethodEntry> eval_methods() {
     // The MLP ("mlp": paper 87.71 / 87.64) and the MLP with box context ("mlp+", no paper
     // figure; EvalPart::with_box_context gives its inputs) go here, first, in this order.
 #ifdef MLPSLAM_HAVE_LIBSVM
-    m.push_back({"svm", false, 84.19, 84.58, [](const MethodSettings& s) { return std::make_unique<SvmMethod>(s); }});
+    m.push_back({"svm", false, true, 84.19, 84.58,
+                 [](const MethodSettings& s) { return std::make_unique<SvmMethod>(s, false); }});
 #endif
-    m.push_back({"pointslot", false, 81.36, 81.43,
+    m.push_back({"pointslot", false, true, 81.36, 81.43,
                  [](const MethodSettings& s) { return std::make_unique<PointSlotMethod>(s); }});
-    m.push_back({"cfp", true, 73.61, 71.10, [](const MethodSettings& s) { return std::make_unique<CfpMethod>(s); }});
-    m.push_back({"epipolar", false, 60.10, 61.32,
+    m.push_back({"cfp", true, true, 73.61, 71.10, [](const MethodSettings& s) { return std::make_unique<CfpMethod>(s); }});
+    m.push_back({"epipolar", false, true, 60.10, 61.32,
                  [](const MethodSettings& s) { return std::make_unique<EpipolarMethod>(s); }});
+#ifdef MLPSLAM_HAVE_LIBSVM
+    // Not in the paper: the SVM given the box context, to see what the extras are worth to a
+    // learned classifier (run with --methods ...,svm+).
+    m.push_back({"svm+", true, false, std::nullopt, std::nullopt,
+                 [](const MethodSettings& s) { return std::make_unique<SvmMethod>(s, true); }});
+#endif
     return m;
 }
 

@@ -58,6 +58,10 @@ struct MethodSettings {
     std::uint64_t seed = 0;                         ///< the split's seed, for anything random
     std::size_t svm_grid_points = 3000;             ///< grid-search subsample of the SVM (0 = all)
     bool cfp_or = false;                            ///< CfpLike combines its thresholds with "or"
+    /// Box-context rows the "+" methods (svm+, later mlp+) append after the three errors.
+    std::vector<BoxContextFeature> context_features{
+        BoxContextFeature::DepthZ, BoxContextFeature::DepthRobustZ, BoxContextFeature::BoxU,
+        BoxContextFeature::BoxV,   BoxContextFeature::DepthM,       BoxContextFeature::GroupSize};
 };
 
 /// One classifier under evaluation.
@@ -85,6 +89,7 @@ public:
 struct MethodEntry {
     std::string name;
     bool needs_box_context = false;
+    bool by_default = true;                ///< run when --methods is not given
     std::optional<double> paper_accuracy;  ///< percent
     std::optional<double> paper_f1;        ///< percent
     std::function<std::unique_ptr<EvalMethod>(const MethodSettings&)> make;
