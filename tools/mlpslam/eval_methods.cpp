@@ -46,6 +46,15 @@ void EvalPart::with_box_context(std::span<const BoxContextFeature> selected, Fea
     append_box_context(errors, context, selected, out);
 }
 
+std::vector<FeatureScaling> method_scaling(const MethodSettings& settings, bool with_context) {
+    const std::size_t extras = with_context ? settings.context_features.size() : 0;
+    std::vector<FeatureScaling> s;
+    s.reserve(kErrorFeatureCount + extras);
+    for (auto f : error_scaling(settings.scaling)) s.push_back(f);
+    for (std::size_t k = 0; k < extras; ++k) s.push_back(FeatureScaling::Raw);
+    return s;
+}
+
 namespace {
 
 /// e_D only (DS-SLAM's rule).
@@ -171,13 +180,11 @@ public:
     void fit(const EvalPart& train, const EvalPart& validation) override {
         SvmGrid grid;
         grid.max_points = settings_.svm_grid_points;
-        const auto e = error_scaling(settings_.scaling);
-        std::vector<FeatureScaling> scaling(e.begin(), e.end());
+        const auto scaling = method_scaling(settings_, with_context_);
         if (!with_context_) {
             result_ = svm_.fit_grid_search(train.errors, train.labels, validation.errors, validation.labels, scaling, grid);
             return;
         }
-        scaling.resize(kErrorFeatureCount + settings_.context_features.size(), FeatureScaling::Raw);
         FeatureBatch t, v;
         train.with_box_context(settings_.context_features, t);
         validation.with_box_context(settings_.context_features, v);

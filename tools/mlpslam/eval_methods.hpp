@@ -64,6 +64,10 @@ struct MethodSettings {
         BoxContextFeature::BoxV,   BoxContextFeature::DepthM,       BoxContextFeature::GroupSize};
 };
 
+/// The per-row scaling a learned method passes to its normaliser: the shared error scaling
+/// (e_I, e_D, e_Re), then Raw for each context row when `with_context` (the z-score follows).
+[[nodiscard]] std::vector<FeatureScaling> method_scaling(const MethodSettings& settings, bool with_context);
+
 /// One classifier under evaluation.
 class EvalMethod {
 public:
