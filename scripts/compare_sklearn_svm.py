@@ -15,6 +15,7 @@ import argparse
 import csv
 import json
 import math
+import os
 import sys
 
 import numpy as np
@@ -54,8 +55,13 @@ def main():
         split = json.load(f)
     if "svm" not in split:
         sys.exit("error: %s has no 'svm' entry: run classify-eval with the svm method" % args.split)
-    rows = read_rows(split["data"])
-    test_rows = rows if split["test_data"] == split["data"] else read_rows(split["test_data"])
+    def locate(path):  # relative paths: from the current folder, else from the split file's
+        if os.path.isabs(path) or os.path.exists(path):
+            return path
+        return os.path.join(os.path.dirname(os.path.abspath(args.split)), path)
+
+    rows = read_rows(locate(split["data"]))
+    test_rows = rows if split["test_data"] == split["data"] else read_rows(locate(split["test_data"]))
     scaling = split["scaling"]
     x_train, y_train = features(rows, split["train"], scaling)
     x_test, y_test = features(test_rows, split["test"], scaling)

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iomanip>
 #include <limits>
 #include <memory>
@@ -225,8 +226,9 @@ void classify_eval(Context& context, const ClassifyEvalOptions& o) {
         if (s == 0 && !o.split_out.empty()) {
             std::vector<std::string> scaling;
             for (auto f : error_scaling(settings.scaling)) scaling.emplace_back(to_string(f));
-            nlohmann::json j{{"data", generalise ? o.train : o.data},
-                             {"test_data", generalise ? o.test : o.data},
+            auto absolute = [](const std::string& f) { return std::filesystem::absolute(f).string(); };
+            nlohmann::json j{{"data", absolute(generalise ? o.train : o.data)},
+                             {"test_data", absolute(generalise ? o.test : o.data)},
                              {"rows", "0-based data rows of the CSV files, header and empty lines not counted"},
                              {"seed", seed},
                              {"features", {"e_I", "e_D", "e_Re"}},
