@@ -2,5 +2,5 @@ file(GLOB MLPSLAM_EXAMPLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 foreach(src IN LISTS MLPSLAM_EXAMPLE_SOURCES)
   get_filename_component(name ${src} NAME_WE)
   add_executable(example_${name} ${src})
-  target_link_libraries(example_${name} PRIVATE mlpslam::opencv mlpslam_development)
+  target_link_libraries(example_${name} PRIVATE mlpslam::opencv mlpslam_development pugixml::pugixml)
 endforeach()

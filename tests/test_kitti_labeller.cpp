@@ -1,0 +1,356 @@
+// The labelling geometry against a second, simpler implementation (corner half-spaces, a sampled
+// depth interval, object motion from the corner pairs by Umeyama), and the committed K = 1 CSV
+// against the count targets and a re-derivation of a sample of its labels from the 3-D boxes.
+
+#include <catch2/catch.hpp>
+
+#include <mlpslam/dataset.hpp>
+#include <mlpslam/kitti/label_geometry.hpp>
+#include <mlpslam/kitti/raw.hpp>
+#include <mlpslam/kitti/tracklets.hpp>
+#include <mlpslam/random.hpp>
+
+#include <Eigen/Geometry>
+
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <string>
+
+namespace fs = std::filesystem;
+using namespace mlpslam;
+
+namespace {
+
+const fs::path kSharedData = MLPSLAM_SHARED_DATA_DIR;
+const fs::path kDateDir = kSharedData / "kitti_raw" / "2011_09_26";
+const std::string kDrive = "2011_09_26_drive_0001_sync";
+const fs::path kCsvK1 = fs::path(MLPSLAM_SOURCE_DIR) / "data" / "kitti_raw_2011_09_26_0001_k1.csv";
+const fs::path kCsvK5 = fs::path(MLPSLAM_SOURCE_DIR) / "data" / "kitti_raw_2011_09_26_0001_k5.csv";
+
+// ---- the second implementation ---------------------------------------------------------------
+
+/// The 8 corners of a box of size (l, w, h) grown by `g` on every face, in the camera frame.
+std::array<Eigen::Vector3d, 8> corners_camera(const kitti::FrameObject& o, double g) {
+    std::array<Eigen::Vector3d, 8> c;
+    int i = 0;
+    for (double sx : {-1.0, 1.0})
+        for (double sy : {-1.0, 1.0})
+            for (double z : {-g, o.height_m + g})
+                c[static_cast<std::size_t>(i++)] =
+                    o.camera_from_object * Eigen::Vector3d(sx * (0.5 * o.length_m + g), sy * (0.5 * o.width_m + g), z);
+    return c;
+}
+
+/// Point in the convex hull of the box corners: on the inner side of all 6 face planes.
+/// Faces are found from the corner index bits (bit 2: x, bit 1: y, bit 0: z), normals point away
+/// from the centroid.
+bool inside_half_spaces(const std::array<Eigen::Vector3d, 8>& c, const Eigen::Vector3d& p, double tol = 1e-9) {
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const auto& q : c) centroid += q / 8.0;
+    for (int bit = 0; bit < 3; ++bit)
+        for (int value = 0; value < 2; ++value) {
+            std::array<Eigen::Vector3d, 4> f;
+            int n = 0;
+            for (int k = 0; k < 8; ++k)
+                if (((k >> (2 - bit)) & 1) == value) f[static_cast<std::size_t>(n++)] = c[static_cast<std::size_t>(k)];
+            Eigen::Vector3d normal = (f[1] - f[0]).cross(f[2] - f[0]).normalized();
+            if (normal.dot(f[0] - centroid) < 0) normal = -normal;
+            if (normal.dot(p - f[0]) > tol) return false;
+        }
+    return true;
+}
+
+/// Any of 4001 samples of the depth interval X (z +- m) / z inside the grown box.
+bool interval_meets(const kitti::FrameObject& o, const Eigen::Vector3d& x, double m, double g) {
+    const auto c = corners_camera(o, g);
+    for (int i = 0; i <= 4000; ++i) {
+        const double s = (x.z() - m + 2.0 * m * i / 4000.0) / x.z();
+        if (inside_half_spaces(c, x * s, 1e-6)) return true;
+    }
+    return false;
+}
+
+/// The object's motion between two boxes from their 8 corner pairs (Umeyama, no scale), applied
+/// to x, projected, compared with the static prediction.
+double motion_px_from_corners(const StereoCamera& cam, const RigidMotion& t_rel, const kitti::FrameObject& a,
+                              const kitti::FrameObject& b, const Eigen::Vector3d& x) {
+    const auto ca = corners_camera(a, 0.0), cb = corners_camera(b, 0.0);
+    Eigen::Matrix<double, 3, 8> src, dst;
+    for (int i = 0; i < 8; ++i) src.col(i) = ca[static_cast<std::size_t>(i)], dst.col(i) = cb[static_cast<std::size_t>(i)];
+    const Eigen::Matrix4d m = Eigen::umeyama(src, dst, false);
+    const Eigen::Vector3d moved = m.topLeftCorner<3, 3>() * x + m.topRightCorner<3, 1>();
+    const Eigen::Vector3d still = t_rel * x;
+    auto proj = [&](const Eigen::Vector3d& p) {
+        return Eigen::Vector2d(cam.fx * p.x() / p.z() + cam.cx, cam.fy * p.y() / p.z() + cam.cy);
+    };
+    return (proj(moved) - proj(still)).norm();
+}
+
+kitti::FrameObject random_box(Rng& rng) {
+    kitti::FrameObject o;
+    o.length_m = rng.uniform(0.4, 6.0), o.width_m = rng.uniform(0.3, 2.5), o.height_m = rng.uniform(0.5, 3.5);
+    const Eigen::Matrix3d r = (Eigen::AngleAxisd(rng.uniform(-3.14, 3.14), Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(-0.5 * 3.14159265358979, Eigen::Vector3d::UnitX()))
+                                  .toRotationMatrix();  // object z -> camera -y (up), yaw about camera y
+    o.camera_from_object = {r, Eigen::Vector3d(rng.uniform(-8, 8), rng.uniform(0.5, 2.0), rng.uniform(4, 60))};
+    o.track_id = 0;
+    o.in_image = true;
+    return o;
+}
+
+
+}  // namespace
+
+TEST_CASE("box_containment agrees with corner half-spaces and a sampled depth interval") {
+    Rng rng(20261213);
+    const kitti::LabelMarginConfig margin;
+    const double bf = 387.57;
+    int inside = 0, shell = 0, outside = 0;
+    for (int trial = 0; trial < 400; ++trial) {
+        const kitti::FrameObject o = random_box(rng);
+        const auto nominal = corners_camera(o, 0.0);
+        for (int k = 0; k < 10; ++k) {
+            // Points near the box: its centre plus an offset of up to 1.5 box sizes.
+            const Eigen::Vector3d centre = o.camera_from_object * o.centre_object();
+            const double size = std::max({o.length_m, o.width_m, o.height_m});
+            const Eigen::Vector3d x =
+                centre + Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)) * 0.75 * size;
+            if (x.z() < 1.0) continue;
+            const double m = margin.depth_margin_m(x.z(), bf);
+            const auto b = kitti::box_containment(o, x, m, margin.min_margin_m);
+            const bool ref_inside = inside_half_spaces(nominal, x);
+            const bool ref_margin = interval_meets(o, x, m, margin.min_margin_m);
+            INFO("trial " << trial << " point " << x.transpose() << " margin " << m);
+            CHECK(b.inside == ref_inside);
+            CHECK(b.with_margin == ref_margin);
+            inside += ref_inside, shell += ref_margin && !ref_inside, outside += !ref_margin;
+        }
+    }
+    // The sample exercises all three cases.
+    CHECK(inside > 100);
+    CHECK(shell > 100);
+    CHECK(outside > 100);
+}
+
+TEST_CASE("depth margin grows like the stereo depth error") {
+    const kitti::LabelMarginConfig m;  // m0 0.15 m, k 2, sigma_d 0.5 px
+    const double bf = 387.57;
+    CHECK(m.depth_margin_m(2.0, bf) == Approx(0.15));
+    CHECK(m.depth_margin_m(20.0, bf) == Approx(2.0 * 400.0 / bf * 0.5));
+    CHECK(m.depth_margin_m(80.0, bf) == Approx(2.0 * 6400.0 / bf * 0.5));
+    kitti::LabelMarginConfig bad;
+    bad.sigma_disparity_px = -1;
+    CHECK_THROWS_AS(bad.validate(), InvalidArgument);
+}
+
+TEST_CASE("label_correspondence: moving, parked, shell, background, motion_px") {
+    StereoCamera cam;
+    cam.fx = cam.fy = 720, cam.cx = 620, cam.cy = 187, cam.baseline_m = 0.54, cam.width_px = 1242, cam.height_px = 375;
+    Eigen::Matrix3d r;  // object x -> camera z, y -> camera -x... any rotation: x fwd, y left, z up
+    r << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+    auto make = [&](int id, bool moving, Eigen::Vector3d bottom_centre) {
+        kitti::FrameObject o;
+        o.track_id = id;
+        o.object_class = moving ? ObjectClass::Cyclist : ObjectClass::Car;
+        o.length_m = 2, o.width_m = 1, o.height_m = 2;
+        o.camera_from_object = {r, bottom_centre};
+        o.box_2d = kitti::project_box(cam, o.camera_from_object, o.corners_object());
+        o.in_image = o.box_2d.is_valid();
+        o.moving = moving;
+        return o;
+    };
+    // Ego static; the mover advances 0.5 m along camera x between the frames.
+    const RigidMotion ego = RigidMotion::identity();
+    std::vector<kitti::FrameObject> prev{make(1, true, {0, 1, 10}), make(2, false, {3, 1, 10})};
+    std::vector<kitti::FrameObject> cur{make(1, true, {0.5, 1, 10}), make(2, false, {3, 1, 10})};
+    const kitti::LabelMarginConfig margin;
+    auto corr = [&](Eigen::Vector3d x_prev, Eigen::Vector3d x_cur) {
+        Correspondence c;
+        const auto p = cam.project(x_prev), q = cam.project(x_cur);
+        c.u1 = static_cast<float>(p.x()), c.v1 = static_cast<float>(p.y()), c.depth1_m = static_cast<float>(x_prev.z());
+        c.u2 = static_cast<float>(q.x()), c.v2 = static_cast<float>(q.y());
+        return c;
+    };
+    SECTION("inside the mover: dynamic, motion_px = fx * 0.5 / z") {
+        const auto g = kitti::label_correspondence(cam, ego, prev, cur, corr({0, 0, 9.5}, {0.5, 0, 9.5}), margin);
+        REQUIRE(g.outcome == kitti::LabelOutcome::Labelled);
+        CHECK(g.label == kDynamicClass);
+        CHECK(g.track_id == 1);
+        CHECK_FALSE(g.ambiguous);
+        CHECK(g.motion_px == Approx(720 * 0.5 / 9.5).epsilon(1e-5));
+    }
+    SECTION("just in front of the mover, within the depth margin: dynamic and ambiguous") {
+        const auto g = kitti::label_correspondence(cam, ego, prev, cur, corr({0, 0, 8.9}, {0.5, 0, 8.9}), margin);
+        REQUIRE(g.outcome == kitti::LabelOutcome::Labelled);
+        CHECK(g.label == kDynamicClass);
+        CHECK(g.ambiguous);
+    }
+    SECTION("far behind the mover: static background of its box") {
+        const auto g = kitti::label_correspondence(cam, ego, prev, cur, corr({0.5, 0, 30}, {0.5, 0, 30}), margin);
+        REQUIRE(g.outcome == kitti::LabelOutcome::Labelled);
+        CHECK(g.label == kStaticClass);
+        CHECK_FALSE(g.in_object);
+        CHECK(g.track_id == 1);
+        CHECK(g.motion_px == 0.0);
+    }
+    SECTION("inside the parked car: static, in_object, motion 0") {
+        const auto g = kitti::label_correspondence(cam, ego, prev, cur, corr({3, 0, 9.5}, {3, 0, 9.5}), margin);
+        REQUIRE(g.outcome == kitti::LabelOutcome::Labelled);
+        CHECK(g.label == kStaticClass);
+        CHECK(g.in_object);
+        CHECK(g.track_id == 2);
+        CHECK(g.motion_px == 0.0);
+    }
+    SECTION("no depth, outside every box, mover without a previous box") {
+        auto c = corr({0, 0, 9.5}, {0.5, 0, 9.5});
+        c.depth1_m = 0;
+        CHECK(kitti::label_correspondence(cam, ego, prev, cur, c, margin).outcome == kitti::LabelOutcome::NoDepth);
+        CHECK(kitti::label_correspondence(cam, ego, prev, cur, corr({-6, -3, 9.5}, {-6, -3, 9.5}), margin).outcome ==
+              kitti::LabelOutcome::OutsideBoxes);
+        const std::vector<kitti::FrameObject> none;
+        CHECK(kitti::label_correspondence(cam, ego, none, cur, corr({0, 0, 9.5}, {0.5, 0, 9.5}), margin).outcome ==
+              kitti::LabelOutcome::NoPreviousBox);
+    }
+}
+
+namespace {
+
+struct CsvCounts {
+    std::size_t dynamic = 0, statics = 0, observable = 0;
+};
+
+CsvCounts count_csv(const LabelledDataset& ds) {
+    CsvCounts c;
+    const auto amb = ds.extra_numbers("ambiguous");
+    const auto motion = ds.extra_numbers("motion_px");
+    for (std::size_t i = 0; i < ds.size(); ++i) {
+        if (ds.rows[i].label == kDynamicClass) {
+            ++c.dynamic;
+            c.observable += motion[i] >= 1.0 && amb[i] == 0.0;
+        } else {
+            ++c.statics;
+        }
+    }
+    return c;
+}
+
+}  // namespace
+
+TEST_CASE("committed K = 1 CSV meets the count targets and has no duplicate point", "[slow]") {
+    INFO("committed dataset missing: " << kCsvK1.string());
+    REQUIRE(fs::is_regular_file(kCsvK1));
+    const LabelledDataset ds = read_labelled_csv(kCsvK1);
+    const CsvCounts c = count_csv(ds);
+    INFO("dynamic " << c.dynamic << " static " << c.statics << " observable " << c.observable);
+    CHECK(c.dynamic >= 4000);
+    CHECK(c.statics >= 4000);
+    CHECK(c.observable >= 1200);
+    std::map<std::tuple<int, float, float>, int> seen;
+    for (const auto& r : ds.rows) {
+        CHECK(r.id2 - r.id1 == 1);
+        CHECK(++seen[{r.id2, r.u2, r.v2}] == 1);
+    }
+    for (const char* col : {"track", "object", "ambiguous", "motion_px", "in_object"}) CHECK(ds.extra_index(col));
+}
+
+TEST_CASE("committed K = 5 CSV: gap 5, the tram's motion becomes visible", "[slow]") {
+    INFO("committed dataset missing: " << kCsvK5.string());
+    REQUIRE(fs::is_regular_file(kCsvK5));
+    const LabelledDataset ds = read_labelled_csv(kCsvK5);
+    const auto motion = ds.extra_numbers("motion_px");
+    const auto object = *ds.extra_index("object");
+    std::vector<double> tram;
+    for (std::size_t i = 0; i < ds.size(); ++i) {
+        CHECK(ds.rows[i].id2 - ds.rows[i].id1 == 5);
+        if (ds.extra(i, object) == "Tram" && ds.rows[i].label == kDynamicClass) tram.push_back(motion[i]);
+    }
+    REQUIRE(tram.size() > 100);
+    std::sort(tram.begin(), tram.end());
+    CHECK(tram[tram.size() / 2] > 1.0);
+}
+
+TEST_CASE("a sample of the committed K = 1 labels re-derived from the 3-D boxes", "[slow]") {
+    INFO("shared KITTI raw drive missing: " << (kDateDir / kDrive).string());
+    REQUIRE(fs::is_directory(kDateDir / kDrive));
+    INFO("committed dataset missing: " << kCsvK1.string());
+    REQUIRE(fs::is_regular_file(kCsvK1));
+    const auto drive = kitti::load_raw_drive(kDateDir, kDrive);
+    const auto objects = kitti::load_drive_objects(drive);
+    const LabelledDataset ds = read_labelled_csv(kCsvK1);
+    const auto track = ds.extra_numbers("track");
+    const auto amb = ds.extra_numbers("ambiguous");
+    const auto motion = ds.extra_numbers("motion_px");
+    const auto in_object = ds.extra_numbers("in_object");
+    const kitti::LabelMarginConfig margin;  // the committed files use the defaults (data/README.md)
+    const StereoCamera& cam = drive.camera();
+    std::size_t checked = 0, dynamic_checked = 0, ambiguous_checked = 0, parked_checked = 0;
+    for (std::size_t i = 0; i < ds.size(); i += 23) {
+        const auto& r = ds.rows[i];
+        const Eigen::Vector3d x((r.u1 - cam.cx) / cam.fx * r.z1, (r.v1 - cam.cy) / cam.fy * r.z1, r.z1);
+        const double m = std::max(margin.min_margin_m, margin.sigma_count * margin.sigma_disparity_px * x.z() * x.z() / cam.bf());
+        // Candidates: every object whose projected corners' rectangle holds (u2, v2) at id2.
+        int moving_in = -1, parked_in = -1, moving_shell = -1, any = 0;
+        bool skip = false;
+        double d_in = 1e30, d_shell = 1e30;
+        for (const auto& o : objects.by_frame[static_cast<std::size_t>(r.id2)]) {
+            const auto c = corners_camera(o, 0.0);
+            double x0 = 1e30, x1 = -1e30, y0 = 1e30, y1 = -1e30;
+            for (const auto& p : c) {
+                if (p.z() < 0.1) skip = true;
+                x0 = std::min(x0, cam.fx * p.x() / p.z() + cam.cx), x1 = std::max(x1, cam.fx * p.x() / p.z() + cam.cx);
+                y0 = std::min(y0, cam.fy * p.y() / p.z() + cam.cy), y1 = std::max(y1, cam.fy * p.y() / p.z() + cam.cy);
+            }
+            x0 = std::max(x0, 0.0), y0 = std::max(y0, 0.0), x1 = std::min(x1, 1241.0), y1 = std::min(y1, 374.0);
+            if (!(r.u2 >= x0 && r.u2 <= x1 && r.v2 >= y0 && r.v2 <= y1)) continue;
+            ++any;
+            const auto* prev = objects.find(static_cast<std::size_t>(r.id1), o.track_id);
+            if (!prev) {  // a mover without a box at t-K makes the point undecidable: no row
+                CHECK_FALSE(o.moving);
+                continue;
+            }
+            const bool in = inside_half_spaces(corners_camera(*prev, 0.0), x);
+            const double dist = (prev->camera_from_object * prev->centre_object() - x).norm();
+            if (o.moving && in && dist < d_in) moving_in = o.track_id, d_in = dist;
+            if (!o.moving && in && parked_in < 0) parked_in = o.track_id;
+            if (o.moving && !in && dist < d_shell && interval_meets(*prev, x, m, margin.min_margin_m))
+                moving_shell = o.track_id, d_shell = dist;
+        }
+        if (skip) continue;  // a box reaching behind the camera: the loader clips, this check does not
+        REQUIRE(any > 0);
+        INFO("row " << i << " (line " << ds.source_lines[i] << ")");
+        ++checked;
+        if (moving_in >= 0 || (parked_in < 0 && moving_shell >= 0)) {
+            const int id = moving_in >= 0 ? moving_in : moving_shell;
+            CHECK(r.label == kDynamicClass);
+            CHECK(track[i] == id);
+            CHECK(amb[i] == (moving_in >= 0 ? 0.0 : 1.0));
+            CHECK(in_object[i] == 1.0);
+            const auto* a = objects.find(static_cast<std::size_t>(r.id1), id);
+            const auto* b = objects.find(static_cast<std::size_t>(r.id2), id);
+            const double ref = motion_px_from_corners(cam, drive.relative_motion(static_cast<std::size_t>(r.id1),
+                                                                                 static_cast<std::size_t>(r.id2)),
+                                                      *a, *b, x);
+            CHECK(motion[i] == Approx(ref).margin(2e-3));
+            ++dynamic_checked;
+            ambiguous_checked += moving_in < 0;
+        } else if (parked_in >= 0) {
+            CHECK(r.label == kStaticClass);
+            CHECK(track[i] == parked_in);
+            CHECK(in_object[i] == 1.0);
+            CHECK(motion[i] == 0.0);
+            ++parked_checked;
+        } else {
+            CHECK(r.label == kStaticClass);
+            CHECK(in_object[i] == 0.0);
+            CHECK(amb[i] == 0.0);
+        }
+    }
+    INFO("checked " << checked << " dynamic " << dynamic_checked << " ambiguous " << ambiguous_checked << " parked "
+                    << parked_checked);
+    CHECK(checked > 300);
+    CHECK(dynamic_checked > 100);
+    CHECK(ambiguous_checked > 5);
+    CHECK(parked_checked > 10);
+}

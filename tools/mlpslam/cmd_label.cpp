@@ -1,0 +1,143 @@
+// mlpslam label --kitti-raw DATE_DIR --drive DRIVE --out CSV [--gap K] [--features N]
+//               [--moving-speed MPS] [--sigma-disparity PX] [--json]
+// Builds the geometrically labelled feature-point CSV of a KITTI raw drive (kitti/labeller.hpp).
+
+#include "mlpslam/cli.hpp"
+
+#include <mlpslam/kitti/labeller.hpp>
+
+#include <iomanip>
+#include <memory>
+#include <ostream>
+
+namespace mlpslam::cli {
+namespace {
+
+struct LabelOptions {
+    std::string kitti_raw;
+    std::string drive;
+    std::string out;
+    int gap = 1;
+    int features = 3000;
+    double moving_speed_mps = 2.0;
+    double sigma_disparity_px = kitti::LabelMarginConfig{}.sigma_disparity_px;
+    double sigma_count = kitti::LabelMarginConfig{}.sigma_count;
+    double min_margin_m = kitti::LabelMarginConfig{}.min_margin_m;
+    bool json = false;
+};
+
+nlohmann::json summary_json(const kitti::LabelSummary& s, const LabelOptions& o) {
+    nlohmann::json objects = nlohmann::json::array();
+    std::map<std::string, std::pair<std::size_t, std::size_t>> per_class;  // class -> (static, dynamic)
+    for (const auto& [id, c] : s.objects) {
+        objects.push_back({{"track", id},
+                           {"object", std::string(to_string(c.object_class))},
+                           {"moving", c.moving},
+                           {"median_speed_mps", c.median_speed_mps},
+                           {"dynamic", c.dynamic},
+                           {"ambiguous", c.ambiguous},
+                           {"static_object", c.static_object},
+                           {"background", c.background},
+                           {"dynamic_motion_below_1px", c.dynamic_motion_below_1px}});
+        auto& pc = per_class[std::string(to_string(c.object_class))];
+        pc.first += c.static_object + c.background;
+        pc.second += c.dynamic;
+    }
+    nlohmann::json classes = nlohmann::json::object();
+    for (const auto& [name, sd] : per_class) classes[name] = {{"static", sd.first}, {"dynamic", sd.second}};
+    return {{"out", o.out},
+            {"drive", o.drive},
+            {"gap", s.gap},
+            {"features", o.features},
+            {"moving_speed_mps", o.moving_speed_mps},
+            {"sigma_disparity_px", o.sigma_disparity_px},
+            {"frame_pairs", s.frame_pairs},
+            {"correspondences", s.correspondences},
+            {"outside_boxes", s.outside_boxes},
+            {"skipped_no_depth", s.no_depth},
+            {"skipped_no_previous_box", s.no_previous_box},
+            {"skipped_behind_camera", s.behind_camera},
+            {"rows", s.rows},
+            {"static", s.statics},
+            {"dynamic", s.dynamic},
+            {"background", s.background},
+            {"static_object", s.static_object},
+            {"ambiguous", s.ambiguous},
+            {"dynamic_motion_below_1px", s.dynamic_motion_below_1px},
+            {"dynamic_observable", s.dynamic_observable},
+            {"classes", classes},
+            {"objects", objects},
+            {"median_extraction_ms", kitti::median_of(s.extraction_ms)},
+            {"median_stereo_ms", kitti::median_of(s.stereo_ms)},
+            {"median_temporal_ms", kitti::median_of(s.temporal_ms)}};
+}
+
+void run_label(Context& context, const LabelOptions& o) {
+    const kitti::RawDrive drive = kitti::load_raw_drive(o.kitti_raw, o.drive);
+    const kitti::DriveObjects objects = kitti::load_drive_objects(drive, o.moving_speed_mps);
+    kitti::LabelBuildConfig config;
+    config.gap = o.gap;
+    config.frontend.features = o.features;
+    config.margin.sigma_disparity_px = o.sigma_disparity_px;
+    config.margin.sigma_count = o.sigma_count;
+    config.margin.min_margin_m = o.min_margin_m;
+    if (o.features < 1) throw InvalidArgument("--features must be >= 1");
+    Progress progress(context, "label " + drive.drive, drive.size());
+    const kitti::LabelledDrive result =
+        kitti::build_labelled_dataset(drive, objects, config, [&](std::size_t done, std::size_t) { progress.update(done); });
+    progress.finish();
+    write_labelled_csv(o.out, result.dataset);
+    const kitti::LabelSummary& s = result.summary;
+    if (o.json) {
+        print_json(context, summary_json(s, o));
+        return;
+    }
+    auto& out = context.out;
+    out << o.out << ": " << s.rows << " in-box points from " << s.frame_pairs << " frame pairs (gap " << s.gap << ", "
+        << o.features << " ORB features)\n";
+    out << "  dynamic " << s.dynamic << " (ambiguous " << s.ambiguous << ", motion_px < 1: " << s.dynamic_motion_below_1px
+        << ", observable = motion_px >= 1 and not ambiguous: " << s.dynamic_observable << ")\n";
+    out << "  static  " << s.statics << " (background " << s.background << ", inside parked objects " << s.static_object
+        << ")\n";
+    out << "  skipped: no depth " << s.no_depth << ", moving object without a box at t-K " << s.no_previous_box
+        << ", behind camera " << s.behind_camera << "; matches outside every box " << s.outside_boxes << " of "
+        << s.correspondences << "\n";
+    out << "  per object:\n";
+    out << "    track  object    moving  speed_mps  dynamic  ambiguous  motion<1px  static_obj  background\n";
+    for (const auto& [id, c] : s.objects) {
+        out << "    " << std::setw(5) << id << "  " << std::left << std::setw(8) << to_string(c.object_class) << std::right
+            << "  " << std::setw(6) << (c.moving ? "yes" : "no") << "  " << std::setw(9) << std::fixed
+            << std::setprecision(2) << c.median_speed_mps << "  " << std::setw(7) << c.dynamic << "  " << std::setw(9)
+            << c.ambiguous << "  " << std::setw(10) << c.dynamic_motion_below_1px << "  " << std::setw(10)
+            << c.static_object << "  " << std::setw(10) << c.background << '\n';
+    }
+    out << "  frontend median ms: extraction " << std::setprecision(1) << kitti::median_of(s.extraction_ms) << ", stereo "
+        << kitti::median_of(s.stereo_ms) << ", temporal " << kitti::median_of(s.temporal_ms) << '\n';
+}
+
+const Register label_command{"label", [](CLI::App& app, Context& context) {
+    auto o = std::make_shared<LabelOptions>();
+    auto* cmd = app.add_subcommand("label", "Build the geometrically labelled feature-point CSV of a KITTI raw drive");
+    cmd->add_option("--kitti-raw", o->kitti_raw, "KITTI raw date folder (holds calib_*.txt and the drive)")->required();
+    cmd->add_option("--drive", o->drive, "Drive folder name or number (2011_09_26_drive_0001_sync or 0001)")->required();
+    cmd->add_option("--out", o->out, "Output CSV")->required();
+    cmd->add_option("--gap", o->gap, "Frame gap K: pairs (t-K, t)")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--features", o->features, "ORB features per image")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--moving-speed", o->moving_speed_mps, "A track moves when its median world speed exceeds this (m/s)")
+        ->capture_default_str()
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--sigma-disparity", o->sigma_disparity_px, "Disparity noise sigma_d of the depth margin (px)")
+        ->capture_default_str()
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--margin-sigmas", o->sigma_count, "k: depth margin = max(m0, k z^2/bf sigma_d)")
+        ->capture_default_str()
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--min-margin", o->min_margin_m, "m0: margin on every box face (m)")
+        ->capture_default_str()
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_flag("--json", o->json, "Print the counts as one JSON object");
+    cmd->callback([&context, o] { run_label(context, *o); });
+}};
+
+}  // namespace
+}  // namespace mlpslam::cli
