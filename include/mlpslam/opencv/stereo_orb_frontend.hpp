@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -99,9 +100,44 @@ inline constexpr int kRotationBins = 30;
         std::uint64_t x, y;
         std::memcpy(&x, a + i, 8);
         std::memcpy(&y, b + i, 8);
-        d += __builtin_popcountll(x ^ y);
+        d += std::popcount(x ^ y);
     }
     return d;
+}
+
+/// Hamming distances of one 32-byte descriptor to `n` descriptors `step` bytes apart.
+inline void hamming256_row_portable(const std::uint8_t* query, const std::uint8_t* base, std::size_t step, int n,
+                                    int* out) noexcept {
+    for (int j = 0; j < n; ++j) out[j] = hamming256(query, base + static_cast<std::size_t>(j) * step);
+}
+
+#if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
+/// hamming256_row_portable compiled for the POPCNT instruction (about 4x faster); called only
+/// when the CPU has it.
+__attribute__((target("popcnt"))) inline void hamming256_row_popcnt(const std::uint8_t* query, const std::uint8_t* base,
+                                                                    std::size_t step, int n, int* out) noexcept {
+    std::uint64_t q[4];
+    std::memcpy(q, query, 32);
+    for (int j = 0; j < n; ++j) {
+        std::uint64_t x[4];
+        std::memcpy(x, base + static_cast<std::size_t>(j) * step, 32);
+        out[j] = __builtin_popcountll(q[0] ^ x[0]) + __builtin_popcountll(q[1] ^ x[1]) +
+                 __builtin_popcountll(q[2] ^ x[2]) + __builtin_popcountll(q[3] ^ x[3]);
+    }
+}
+#endif
+
+/// Hamming distances of one descriptor to a block of descriptors; picks the POPCNT kernel at run
+/// time when the CPU has it (a per-call dispatch, no build flag needed).
+inline void hamming256_row(const std::uint8_t* query, const std::uint8_t* base, std::size_t step, int n, int* out) noexcept {
+#if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
+    static const bool has_popcnt = __builtin_cpu_supports("popcnt");
+    if (has_popcnt) {
+        hamming256_row_popcnt(query, base, step, n, out);
+        return;
+    }
+#endif
+    hamming256_row_portable(query, base, step, n, out);
 }
 
 /// Number of features per pyramid level: a geometric series with ratio 1 / scale_factor summing to
@@ -135,18 +171,26 @@ inline void distribute_quadtree(std::vector<cv::KeyPoint>& kps, int target, floa
         int depth;
         std::vector<int> idx;
     };
-    // Top of the queue: smallest depth, then most points.
-    auto later = [](const Node& a, const Node& b) {
-        return a.depth != b.depth ? a.depth > b.depth : a.idx.size() < b.idx.size();
+    // Nodes live in `nodes`; the queue holds indices, its top the smallest depth, then most points.
+    std::vector<Node> nodes;
+    auto later = [&nodes](std::size_t a, std::size_t b) {
+        const Node& na = nodes[a];
+        const Node& nb = nodes[b];
+        return na.depth != nb.depth ? na.depth > nb.depth : na.idx.size() < nb.idx.size();
     };
-    std::priority_queue<Node, std::vector<Node>, decltype(later)> open(later);
-    std::vector<Node> done;
+    std::priority_queue<std::size_t, std::vector<std::size_t>, decltype(later)> open(later);
+    std::size_t finished = 0;  // nodes that are never split (one point, or below a pixel)
+    std::vector<std::size_t> done;
     auto add = [&](Node&& n) {
         if (n.idx.empty()) return;
-        if (n.idx.size() == 1 || (n.x1 - n.x0) < 1.0f || (n.y1 - n.y0) < 1.0f)
-            done.push_back(std::move(n));
-        else
-            open.push(std::move(n));
+        nodes.push_back(std::move(n));
+        const Node& back = nodes.back();
+        if (back.idx.size() == 1 || (back.x1 - back.x0) < 1.0f || (back.y1 - back.y0) < 1.0f) {
+            done.push_back(nodes.size() - 1);
+            ++finished;
+        } else {
+            open.push(nodes.size() - 1);
+        }
     };
     // Initial nodes: about square, as many across as the aspect ratio.
     const int across = std::max(1, static_cast<int>(std::lround((x1 - x0) / std::max(y1 - y0, 1.0f))));
@@ -163,9 +207,11 @@ inline void distribute_quadtree(std::vector<cv::KeyPoint>& kps, int target, floa
         }
         for (auto& n : init) add(std::move(n));
     }
-    while (!open.empty() && open.size() + done.size() < static_cast<std::size_t>(target)) {
-        Node n = open.top();
+    while (!open.empty() && open.size() + finished < static_cast<std::size_t>(target)) {
+        const std::size_t top = open.top();
         open.pop();
+        const Node n = std::move(nodes[top]);
+        nodes[top].idx.clear();
         const float xm = 0.5f * (n.x0 + n.x1), ym = 0.5f * (n.y0 + n.y1);
         std::array<Node, 4> child{Node{n.x0, n.y0, xm, ym, n.depth + 1, {}}, Node{xm, n.y0, n.x1, ym, n.depth + 1, {}},
                                   Node{n.x0, ym, xm, n.y1, n.depth + 1, {}}, Node{xm, ym, n.x1, n.y1, n.depth + 1, {}}};
@@ -175,18 +221,18 @@ inline void distribute_quadtree(std::vector<cv::KeyPoint>& kps, int target, floa
         }
         for (auto& c : child) add(std::move(c));
     }
+    while (!open.empty()) {
+        done.push_back(open.top());
+        open.pop();
+    }
     std::vector<cv::KeyPoint> kept;
-    kept.reserve(open.size() + done.size());
-    auto keep_best = [&](const Node& n) {
+    kept.reserve(done.size());
+    for (std::size_t d : done) {
+        const Node& n = nodes[d];
         int best = n.idx.front();
         for (int k : n.idx)
             if (kps[static_cast<std::size_t>(k)].response > kps[static_cast<std::size_t>(best)].response) best = k;
         kept.push_back(kps[static_cast<std::size_t>(best)]);
-    };
-    for (const auto& n : done) keep_best(n);
-    while (!open.empty()) {
-        keep_best(open.top());
-        open.pop();
     }
     if (static_cast<int>(kept.size()) > target) {
         std::nth_element(kept.begin(), kept.begin() + target, kept.end(),
@@ -352,21 +398,35 @@ private:
             if (img.cols <= 2 * detail::kOrbEdge + 1 || img.rows <= 2 * detail::kOrbEdge + 1) continue;
             const cv::Rect roi(border, border, img.cols - 2 * border, img.rows - 2 * border);
             level_kps_.clear();
-            // One FAST pass at the low threshold; in each cell, keep only the corners above the high
-            // threshold when there are any. With non-maximum suppression this selects the same corners
-            // as running FAST per cell at the high threshold and falling back to the low one.
-            cv::FAST(img(roi), level_kps_, config_.min_fast_threshold, true);
+            // ORB-SLAM2's scheme: FAST at the high threshold over the level, then at the low
+            // threshold in each grid cell where the high one found nothing.
+            const cv::Mat region = img(roi);
+            cv::FAST(region, level_kps_, config_.fast_threshold, true);
             const int cells_x = std::max(1, roi.width / detail::kFastCellPx);
             const int cells_y = std::max(1, roi.height / detail::kFastCellPx);
-            cell_max_.assign(static_cast<std::size_t>(cells_x * cells_y), 0.0f);
             auto cell_of = [&](const cv::KeyPoint& k) {
                 const int cx = std::min(static_cast<int>(k.pt.x) * cells_x / roi.width, cells_x - 1);
                 const int cy = std::min(static_cast<int>(k.pt.y) * cells_y / roi.height, cells_y - 1);
                 return static_cast<std::size_t>(cy * cells_x + cx);
             };
-            for (const auto& k : level_kps_) cell_max_[cell_of(k)] = std::max(cell_max_[cell_of(k)], k.response);
-            const float high = static_cast<float>(config_.fast_threshold);
-            std::erase_if(level_kps_, [&](const cv::KeyPoint& k) { return cell_max_[cell_of(k)] >= high && k.response < high; });
+            cell_count_.assign(static_cast<std::size_t>(cells_x * cells_y), 0);
+            for (const auto& k : level_kps_) ++cell_count_[cell_of(k)];
+            for (int cy = 0; cy < cells_y; ++cy)
+                for (int cx = 0; cx < cells_x; ++cx) {
+                    const std::size_t cell = static_cast<std::size_t>(cy * cells_x + cx);
+                    if (cell_count_[cell] > 0) continue;
+                    // The cell plus FAST's 3-pixel ring (and one pixel for the integer cell edges).
+                    const int x0 = cx * roi.width / cells_x - 4, x1 = (cx + 1) * roi.width / cells_x + 4;
+                    const int y0 = cy * roi.height / cells_y - 4, y1 = (cy + 1) * roi.height / cells_y + 4;
+                    const cv::Rect sub = cv::Rect(x0, y0, x1 - x0, y1 - y0) & cv::Rect(0, 0, roi.width, roi.height);
+                    cell_kps_.clear();
+                    cv::FAST(region(sub), cell_kps_, config_.min_fast_threshold, true);
+                    for (auto& k : cell_kps_) {
+                        k.pt.x += static_cast<float>(sub.x);
+                        k.pt.y += static_cast<float>(sub.y);
+                        if (cell_of(k) == cell) level_kps_.push_back(k);
+                    }
+                }
             for (auto& k : level_kps_) {
                 k.pt.x += static_cast<float>(border);
                 k.pt.y += static_cast<float>(border);
@@ -496,17 +556,43 @@ private:
             }
     }
 
+    /// Brute force over all pairs in one pass: best and second best current keypoint per previous
+    /// keypoint (ratio test), best previous keypoint per current keypoint (mutual check).
     void match_by_descriptor(const StereoFrame& previous, const StereoFrame& current) {
-        cv::BFMatcher matcher(cv::NORM_HAMMING, false);
-        matcher.knnMatch(previous.descriptors, current.descriptors, knn_, 2);
-        if (config_.mutual_check) matcher.match(current.descriptors, previous.descriptors, backward_);
-        for (const auto& m : knn_) {
-            if (m.empty()) continue;
-            const cv::DMatch& best = m[0];
-            if (best.distance > static_cast<float>(config_.stereo_hamming_high)) continue;
-            if (m.size() > 1 && !(best.distance < config_.ratio * m[1].distance)) continue;
-            if (config_.mutual_check && backward_[static_cast<std::size_t>(best.trainIdx)].trainIdx != best.queryIdx) continue;
-            pairs_.emplace_back(best.queryIdx, best.trainIdx);
+        const int np = previous.descriptors.rows, nc = current.descriptors.rows;
+        best_prev_.assign(static_cast<std::size_t>(nc), -1);
+        best_dist_.assign(static_cast<std::size_t>(nc), std::numeric_limits<int>::max());
+        row_best_.assign(static_cast<std::size_t>(np), {-1, std::numeric_limits<int>::max(), std::numeric_limits<int>::max()});
+        row_dist_.resize(static_cast<std::size_t>(nc));
+        const std::uint8_t* base = nc > 0 ? current.descriptors.ptr<std::uint8_t>(0) : nullptr;
+        const std::size_t step = current.descriptors.step[0];
+        for (int ip = 0; ip < np; ++ip) {
+            detail::hamming256_row(previous.descriptors.ptr<std::uint8_t>(ip), base, step, nc, row_dist_.data());
+            int best = std::numeric_limits<int>::max(), second = best, best_ic = -1;
+            for (int ic = 0; ic < nc; ++ic) {
+                const int d = row_dist_[static_cast<std::size_t>(ic)];
+                if (d < best) {
+                    second = best;
+                    best = d;
+                    best_ic = ic;
+                } else if (d < second) {
+                    second = d;
+                }
+                if (d < best_dist_[static_cast<std::size_t>(ic)]) {
+                    best_dist_[static_cast<std::size_t>(ic)] = d;
+                    best_prev_[static_cast<std::size_t>(ic)] = ip;
+                }
+            }
+            row_best_[static_cast<std::size_t>(ip)] = {best_ic, best, second};
+        }
+        for (int ip = 0; ip < np; ++ip) {
+            const auto [ic, best, second] = row_best_[static_cast<std::size_t>(ip)];
+            if (ic < 0 || best > config_.stereo_hamming_high) continue;
+            if (second != std::numeric_limits<int>::max() &&
+                !(static_cast<float>(best) < config_.ratio * static_cast<float>(second)))
+                continue;
+            if (config_.mutual_check && best_prev_[static_cast<std::size_t>(ic)] != ip) continue;
+            pairs_.emplace_back(ip, ic);
         }
     }
 
@@ -605,13 +691,12 @@ private:
     // Buffers reused between calls.
     cv::Mat gray_left_, gray_right_;
     std::vector<cv::Mat> left_pyramid_, right_pyramid_;
-    std::vector<cv::KeyPoint> right_keypoints_, level_kps_;
-    std::vector<float> cell_max_;
+    std::vector<cv::KeyPoint> right_keypoints_, level_kps_, cell_kps_;
+    std::vector<int> cell_count_;
     std::vector<std::vector<int>> row_index_, grid_;
     std::vector<std::pair<int, int>> sad_of_;
-    std::vector<int> sad_values_, best_prev_, best_dist_;
-    std::vector<std::vector<cv::DMatch>> knn_;
-    std::vector<cv::DMatch> backward_;
+    std::vector<int> sad_values_, best_prev_, best_dist_, row_dist_;
+    std::vector<std::array<int, 3>> row_best_;
     std::vector<std::pair<int, int>> pairs_;
 };
 
