@@ -57,6 +57,7 @@ nlohmann::json summary_json(const kitti::LabelSummary& s, const LabelOptions& o)
             {"skipped_no_depth", s.no_depth},
             {"skipped_no_previous_box", s.no_previous_box},
             {"skipped_behind_camera", s.behind_camera},
+            {"skipped_duplicates", s.duplicate_matches},
             {"rows", s.rows},
             {"static", s.statics},
             {"dynamic", s.dynamic},
@@ -100,7 +101,8 @@ void run_label(Context& context, const LabelOptions& o) {
     out << "  static  " << s.statics << " (background " << s.background << ", inside parked objects " << s.static_object
         << ")\n";
     out << "  skipped: no depth " << s.no_depth << ", moving object without a box at t-K " << s.no_previous_box
-        << ", behind camera " << s.behind_camera << "; matches outside every box " << s.outside_boxes << " of "
+        << ", behind camera " << s.behind_camera << ", duplicate keypoint or pixel " << s.duplicate_matches
+        << "; matches outside every box " << s.outside_boxes << " of "
         << s.correspondences << "\n";
     out << "  per object:\n";
     out << "    track  object    moving  speed_mps  dynamic  ambiguous  motion<1px  static_obj  background\n";

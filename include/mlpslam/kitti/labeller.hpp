@@ -142,13 +142,8 @@ inline constexpr std::array<std::string_view, 5> kLabelExtraColumns{"track", "ob
             const Cached& now = window.back();
             matches.clear();
             indices.clear();
-            // A fresh frontend per match: a long-lived StereoOrbFrontend's descriptor matching
-            // returns more and more spurious pairs over a sequence (current keypoints matched
-            // several times; 6758 of 114241 matches on the shared drive at 3000 features), which a
-            // new instance does not. Construction is cheap (no image buffers yet).
-            opencv::StereoOrbFrontend matcher(drive.camera(), config.frontend);
-            matcher.match(prev.frame, now.frame, nullptr, matches, &indices);
-            s.temporal_ms.push_back(matcher.last_timings().temporal_ms);
+            frontend.match(prev.frame, now.frame, nullptr, matches, &indices);
+            s.temporal_ms.push_back(frontend.last_timings().temporal_ms);
             ++s.frame_pairs;
             s.correspondences += matches.size();
             const std::size_t t0 = t - gap;
@@ -156,9 +151,9 @@ inline constexpr std::array<std::string_view, 5> kLabelExtraColumns{"track", "ob
             errors.assign(matches.size(), ErrorFeature{});
             generator.compute(drive.camera(), motion, opencv::gray_view(prev.left), opencv::gray_view(now.left), matches,
                               errors);
-            // Never two rows for one point: a current keypoint matched more than once (the frontend's
-            // descriptor matching can return that; see duplicate_matches), or two current keypoints
-            // at the same pixel, drops every match involved.
+            // Never two rows for one point: a current keypoint matched more than once (a frontend
+            // without a working mutual check), or two current keypoints at the same pixel (two
+            // pyramid levels), drops every match involved (counted in duplicate_matches).
             current_uses.assign(now.frame.keypoints.size(), 0);
             for (std::size_t i = 0; i < indices.size() && i < matches.size(); ++i) {
                 const int k = indices[i].second;
