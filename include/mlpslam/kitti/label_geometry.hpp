@@ -31,9 +31,11 @@ namespace mlpslam::kitti {
 /// sigma: about 95 % of the object's own surface points, whose triangulation scatters along the
 /// ray, stay within the grown box), m0 = 0.15 m (box annotation error). On the shared drive
 /// (bf = 387.6 m px) m(z) is 0.15 m up to 7.6 m, 1.0 m at 20 m (the cyclists), 16.5 m at 80 m
-/// (the tram). With k = 1 the cyclists lose about a quarter of their dynamic points to
-/// "background" while their e_Re is that of movers (measured: 4,702 -> 3,736 dynamic rows at
-/// 8000 features), which is the mislabelling the margin exists to prevent.
+/// (the tram). Measured on the shared drive (K = 1, 10000 features): with k = 1 instead of 2 the
+/// cyclists' dynamic rows fall from 1,437 to 1,165 and the tram's from 3,998 to 3,202, the rest
+/// becoming "background" although they sit on the movers' surfaces: the mislabelling of thin
+/// movers the margin exists to prevent. The rows inside the nominal boxes (the non-ambiguous
+/// ones) do not depend on k.
 struct LabelMarginConfig {
     double min_margin_m = 0.15;        ///< m0: margin on every face, and the least depth margin
     double sigma_disparity_px = 0.5;   ///< sigma_d: disparity noise
