@@ -6,16 +6,20 @@
 
 #include <mlpslam/dataset.hpp>
 #include <mlpslam/kitti/label_geometry.hpp>
+#include <mlpslam/kitti/labeller.hpp>
 #include <mlpslam/kitti/raw.hpp>
 #include <mlpslam/kitti/tracklets.hpp>
 #include <mlpslam/random.hpp>
 
 #include <Eigen/Geometry>
 
+#include "mlpslam/cli.hpp"
+
 #include <array>
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <sstream>
 #include <string>
 
 namespace fs = std::filesystem;
@@ -353,4 +357,59 @@ TEST_CASE("a sample of the committed K = 1 labels re-derived from the 3-D boxes"
     CHECK(dynamic_checked > 100);
     CHECK(ambiguous_checked > 5);
     CHECK(parked_checked > 10);
+}
+
+TEST_CASE("build_labelled_dataset end to end on the first 8 frames of the shared drive", "[slow]") {
+    INFO("shared KITTI raw drive missing: " << (kDateDir / kDrive).string());
+    REQUIRE(fs::is_directory(kDateDir / kDrive));
+    auto drive = kitti::load_raw_drive(kDateDir, kDrive);
+    auto objects = kitti::load_drive_objects(drive);
+    for (auto* v : {&drive.left_images, &drive.right_images}) v->resize(8);
+    drive.times_s.resize(8), drive.oxts.resize(8), drive.poses.resize(8), objects.by_frame.resize(8);
+    kitti::LabelBuildConfig config;
+    config.gap = 2;
+    const auto result = kitti::build_labelled_dataset(drive, objects, config);
+    const auto& s = result.summary;
+    CHECK(s.frame_pairs == 6);
+    REQUIRE(s.rows == result.dataset.size());
+    CHECK(s.rows > 50);
+    CHECK(s.rows == s.dynamic + s.statics);
+    CHECK(s.statics == s.background + s.static_object);
+    CHECK(s.correspondences ==
+          s.rows + s.outside_boxes + s.no_depth + s.no_previous_box + s.behind_camera + s.duplicate_matches);
+    // Every row agrees with label_correspondence on its own values, and is in a box of frame id2.
+    const auto track = result.dataset.extra_numbers("track");
+    const auto motion = result.dataset.extra_numbers("motion_px");
+    for (std::size_t i = 0; i < result.dataset.size(); ++i) {
+        const auto& r = result.dataset.rows[i];
+        CHECK(r.id2 - r.id1 == 2);
+        Correspondence c;
+        c.u1 = r.u1, c.v1 = r.v1, c.depth1_m = r.z1, c.u2 = r.u2, c.v2 = r.v2;
+        const auto g = kitti::label_correspondence(
+            drive.camera(), drive.relative_motion(static_cast<std::size_t>(r.id1), static_cast<std::size_t>(r.id2)),
+            objects.by_frame[static_cast<std::size_t>(r.id1)], objects.by_frame[static_cast<std::size_t>(r.id2)], c,
+            config.margin);
+        REQUIRE(g.outcome == kitti::LabelOutcome::Labelled);
+        CHECK(g.label == r.label);
+        CHECK(g.track_id == track[i]);
+        CHECK(g.motion_px == Approx(motion[i]).margin(1e-4));
+        CHECK(r.z1 > 0);
+    }
+    // The written CSV reads back with the same rows.
+    std::ostringstream out;
+    write_labelled_csv(out, result.dataset);
+    std::istringstream in(out.str());
+    const auto back = parse_labelled_csv(in, "memory");
+    CHECK(back.size() == result.dataset.size());
+    CHECK(back.extra_columns == result.dataset.extra_columns);
+}
+
+TEST_CASE("mlpslam label names a missing date folder and exits with status 2") {
+    std::ostringstream out, err;
+    const int status = cli::run({"mlpslam", "label", "--kitti-raw", "/nonexistent/kitti_date", "--drive", "0001", "--out",
+                                 (fs::temp_directory_path() / "mlpslam_label_never.csv").string()},
+                                out, err);
+    CHECK(status == cli::kExitBadInput);
+    CHECK(err.str().find("/nonexistent/kitti_date") != std::string::npos);
+    CHECK_FALSE(fs::exists(fs::temp_directory_path() / "mlpslam_label_never.csv"));
 }
