@@ -78,8 +78,11 @@ bool interval_meets(const kitti::FrameObject& o, const Eigen::Vector3d& x, doubl
 
 /// The object's motion between two boxes from their 8 corner pairs (Umeyama, no scale), applied
 /// to x, projected, compared with the static prediction.
-double motion_px_from_corners(const StereoCamera& cam, const RigidMotion& t_rel, const kitti::FrameObject& a,
-                              const kitti::FrameObject& b, const Eigen::Vector3d& x) {
+/// motion_px is measured with the jitter-smoothed poses, so the corners are taken from those.
+double motion_px_from_corners(const StereoCamera& cam, const RigidMotion& t_rel, kitti::FrameObject a,
+                              kitti::FrameObject b, const Eigen::Vector3d& x) {
+    a.camera_from_object = a.camera_from_object_smoothed;
+    b.camera_from_object = b.camera_from_object_smoothed;
     const auto ca = corners_camera(a, 0.0), cb = corners_camera(b, 0.0);
     Eigen::Matrix<double, 3, 8> src, dst;
     for (int i = 0; i < 8; ++i) src.col(i) = ca[static_cast<std::size_t>(i)], dst.col(i) = cb[static_cast<std::size_t>(i)];
@@ -160,6 +163,7 @@ TEST_CASE("label_correspondence: moving, parked, shell, background, motion_px") 
         o.object_class = moving ? ObjectClass::Cyclist : ObjectClass::Car;
         o.length_m = 2, o.width_m = 1, o.height_m = 2;
         o.camera_from_object = {r, bottom_centre};
+        o.camera_from_object_smoothed = o.camera_from_object;
         o.box_2d = kitti::project_box(cam, o.camera_from_object, o.corners_object());
         o.in_image = o.box_2d.is_valid();
         o.moving = moving;
@@ -412,4 +416,37 @@ TEST_CASE("mlpslam label names a missing date folder and exits with status 2") {
     CHECK(status == cli::kExitBadInput);
     CHECK(err.str().find("/nonexistent/kitti_date") != std::string::npos);
     CHECK_FALSE(fs::exists(fs::temp_directory_path() / "mlpslam_label_never.csv"));
+}
+
+TEST_CASE("smooth_world_track: a straight track stays, jitter shrinks, short tracks pass through") {
+    std::vector<RigidMotion> line, noisy;
+    std::vector<double> times;
+    Rng rng(11);
+    for (int k = 0; k < 30; ++k) {
+        const double t = 0.1 * k;
+        times.push_back(t);
+        RigidMotion m;
+        m.rotation = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        m.translation = Eigen::Vector3d(5.0 + 9.0 * t, 2.0 - 1.0 * t, 0.5);
+        line.push_back(m);
+        RigidMotion j = m;
+        j.translation += Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()) * 0.2;
+        j.rotation = Eigen::AngleAxisd(0.3 + 0.02 * rng.normal(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        noisy.push_back(j);
+    }
+    const auto same = kitti::smooth_world_track(line, times, 5);
+    for (std::size_t k = 0; k < line.size(); ++k) {
+        CHECK((same[k].translation - line[k].translation).norm() < 1e-9);
+        CHECK((same[k].rotation - line[k].rotation).norm() < 1e-9);
+    }
+    const auto smooth = kitti::smooth_world_track(noisy, times, 5);
+    double raw_err = 0, smooth_err = 0;
+    for (std::size_t k = 0; k < line.size(); ++k) {
+        raw_err += (noisy[k].translation - line[k].translation).squaredNorm();
+        smooth_err += (smooth[k].translation - line[k].translation).squaredNorm();
+        CHECK(smooth[k].is_valid(1e-9));
+    }
+    CHECK(smooth_err < 0.4 * raw_err);
+    const auto one = kitti::smooth_world_track(std::span<const RigidMotion>(noisy.data(), 1), std::span<const double>(times.data(), 1), 5);
+    CHECK((one[0].translation - noisy[0].translation).norm() == 0.0);
 }

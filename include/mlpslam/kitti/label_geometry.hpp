@@ -94,12 +94,14 @@ struct BoxContainment {
 
 /// Pixel distance between where the object's own motion takes a point and where a static point
 /// would land: X1 in camera t-K on the object `previous` (its box at t-K) is carried with the
-/// object to `current` (its box at t), X_t = C_t C_{t-K}^-1 X1, and compared with the static
+/// object to `current` (its box at t), X_t = C_t C_{t-K}^-1 X1 with the jitter-smoothed poses
+/// (FrameObject::camera_from_object_smoothed), and compared with the static
 /// prediction T_{t<-t-K} X1. NaN when either lands behind the camera (z < 0.1 m).
 [[nodiscard]] inline double object_motion_px(const StereoCamera& camera, const RigidMotion& current_from_previous,
                                              const FrameObject& previous, const FrameObject& current,
                                              const Eigen::Vector3d& point_previous) noexcept {
-    const Eigen::Vector3d moved = current.camera_from_object * (previous.camera_from_object.inverse() * point_previous);
+    const Eigen::Vector3d moved =
+        current.camera_from_object_smoothed * (previous.camera_from_object_smoothed.inverse() * point_previous);
     const Eigen::Vector3d still = current_from_previous * point_previous;
     if (!(moved.z() > 0.1) || !(still.z() > 0.1)) return std::numeric_limits<double>::quiet_NaN();
     return (camera.project(moved) - camera.project(still)).norm();

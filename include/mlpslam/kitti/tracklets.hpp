@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <array>
+#include <span>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -136,6 +137,10 @@ struct FrameObject {
     double length_m = 0, width_m = 0, height_m = 0;  ///< box size along object x, y, z
     /// T_{camera<-object}: object origin at the bottom-face centre, x length, y width, z up.
     RigidMotion camera_from_object;
+    /// The same pose with the annotation jitter smoothed out (see smooth_world_track): what the
+    /// object's own motion between two frames is measured with (motion_px). Equal to
+    /// camera_from_object for a track of one pose.
+    RigidMotion camera_from_object_smoothed;
     BoundingBox box_2d;  ///< the 8 corners (clipped at z = 0.1 m) projected, clipped to the image
     bool in_image = false;  ///< box_2d is valid (some part in front of the camera and inside the image)
     int occlusion = 0;
@@ -208,14 +213,54 @@ struct DriveObjects {
     return raw.clipped(static_cast<float>(camera.width_px), static_cast<float>(camera.height_px));
 }
 
+/// Smooths a track's world poses (one per consecutive frame, times in seconds): at each frame,
+/// the position is the value at that time of a straight line fitted by least squares to the
+/// positions within +-`half_window` frames, and the rotation the normalised mean of the window's
+/// quaternions (sign-aligned to the centre's). Tracklet boxes are hand-placed on Velodyne points
+/// and jitter by decimetres and a degree or so from frame to frame; at the tram's 70-86 m that
+/// jitter alone moves its points' projections by 1-3 px between consecutive frames, far more than
+/// its real motion does (design section 8). motion_px must measure the motion, not the jitter.
+[[nodiscard]] inline std::vector<RigidMotion> smooth_world_track(std::span<const RigidMotion> world_from_object,
+                                                                 std::span<const double> times_s, int half_window) {
+    const std::size_t n = world_from_object.size();
+    std::vector<RigidMotion> out(world_from_object.begin(), world_from_object.end());
+    if (n < 2 || half_window <= 0) return out;
+    for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t a = k >= static_cast<std::size_t>(half_window) ? k - static_cast<std::size_t>(half_window) : 0;
+        const std::size_t b = std::min(n - 1, k + static_cast<std::size_t>(half_window));
+        // Line fit p(t) = p_k + v (t - t_k): centred sums.
+        double st = 0, stt = 0, count = 0;
+        Eigen::Vector3d sp = Eigen::Vector3d::Zero(), stp = Eigen::Vector3d::Zero();
+        const Eigen::Quaterniond qk(world_from_object[k].rotation);
+        Eigen::Vector4d qsum = Eigen::Vector4d::Zero();
+        for (std::size_t j = a; j <= b; ++j) {
+            const double t = times_s[j] - times_s[k];
+            const Eigen::Vector3d& p = world_from_object[j].translation;
+            st += t, stt += t * t, count += 1, sp += p, stp += t * p;
+            Eigen::Quaterniond q(world_from_object[j].rotation);
+            if (q.coeffs().dot(qk.coeffs()) < 0) q.coeffs() *= -1.0;
+            qsum += q.coeffs();
+        }
+        const double det = count * stt - st * st;
+        if (det > 1e-12) out[k].translation = (stt * sp - st * stp) / det;  // intercept at t_k
+        else out[k].translation = sp / count;
+        Eigen::Quaterniond qm;
+        qm.coeffs() = qsum.normalized();
+        out[k].rotation = qm.toRotationMatrix();
+    }
+    return out;
+}
+
 /// Builds the per-frame boxes of `tracklets` for `drive`: boxes moved into the rectified left
 /// camera (R_rect_00 * T_cam0_velo), 2-D boxes by project_box, world speeds from the drive's
 /// ground-truth poses composed with the box centre (central differences over the image
 /// timestamps), and the moving flag median speed > `moving_speed_mps`.
 /// @throws DataError naming `source` when a track reaches past the drive's last frame.
+/// camera_from_object_smoothed comes from smooth_world_track with `smoothing_half_window` frames.
 [[nodiscard]] inline DriveObjects build_drive_objects(const std::vector<Tracklet>& tracklets, const RawDrive& drive,
                                                       double moving_speed_mps = 2.0,
-                                                      const std::string& source = "tracklet_labels.xml") {
+                                                      const std::string& source = "tracklet_labels.xml",
+                                                      int smoothing_half_window = 5) {
     if (!(moving_speed_mps >= 0) || !std::isfinite(moving_speed_mps))
         throw InvalidArgument("build_drive_objects: moving speed threshold must be finite and >= 0");
     DriveObjects out;
@@ -249,6 +294,14 @@ struct DriveObjects {
                               drive.times_s[static_cast<std::size_t>(t.first_frame) + a];
             info.speeds_mps[k] = dt > 0 ? (world[b] - world[a]).norm() / dt : 0.0;
         }
+        std::vector<RigidMotion> world_from_obj(n);
+        std::vector<double> times(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            const std::size_t frame = static_cast<std::size_t>(t.first_frame) + k;
+            world_from_obj[k] = drive.poses[frame] * cam_from_obj[k];
+            times[k] = drive.times_s[frame];
+        }
+        const std::vector<RigidMotion> smoothed = smooth_world_track(world_from_obj, times, smoothing_half_window);
         std::vector<double> sorted = info.speeds_mps;
         std::sort(sorted.begin(), sorted.end());
         info.median_speed_mps = sorted.size() % 2 ? sorted[sorted.size() / 2]
@@ -260,6 +313,8 @@ struct DriveObjects {
             o.object_class = t.object_class;
             o.length_m = t.length_m, o.width_m = t.width_m, o.height_m = t.height_m;
             o.camera_from_object = cam_from_obj[k];
+            o.camera_from_object_smoothed =
+                drive.poses[static_cast<std::size_t>(t.first_frame) + k].inverse() * smoothed[k];
             o.box_2d = project_box(drive.camera(), o.camera_from_object, o.corners_object());
             o.in_image = o.box_2d.is_valid();
             o.occlusion = t.poses[k].occlusion;
