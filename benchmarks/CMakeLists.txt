@@ -10,3 +10,14 @@ foreach(src IN LISTS MLPSLAM_BENCH_SOURCES)
   endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endforeach()
+
+# bench_mlp's Eigen reference built a second time for AVX2+FMA, in a shared library with hidden
+# visibility so that its Eigen instantiations never replace (or get replaced by) the plain ones.
+if(TARGET bench_mlp)
+  add_library(mlpslam_bench_eigen_avx2 SHARED mlp_eigen_avx2.cpp)
+  target_link_libraries(mlpslam_bench_eigen_avx2 PRIVATE mlpslam mlpslam_development)
+  target_compile_options(mlpslam_bench_eigen_avx2 PRIVATE -mavx2 -mfma)
+  set_target_properties(mlpslam_bench_eigen_avx2 PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+                                                           LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  target_link_libraries(bench_mlp PRIVATE mlpslam_bench_eigen_avx2)
+endif()
