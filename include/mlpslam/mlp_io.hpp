@@ -1,0 +1,268 @@
+#pragma once
+/// @file mlp_io.hpp
+/// The MLP weights file: small, versioned, human-readable text.
+///
+///     mlpslam-mlp 1
+///     dims 3
+///     scaling log1p raw log1p
+///     mean 2.1 0.43 1.7
+///     std 1.9 0.61 1.2
+///     trained_on kitti drive 0005, split seed 1, preset default
+///     layers 2
+///     layer 3 64          <- inputs outputs, then `outputs` rows of `inputs` weights (W row j)
+///     0.12 -0.5 0.03
+///     ...
+///     bias 0.01 ...       <- `outputs` values
+///     layer 64 2
+///     ...
+///     end
+///
+/// Numbers are written in the shortest form that reads back to the same float, so save then load
+/// is exact. Lines starting with '#' and blank lines are ignored. trained_on is one line of free
+/// text (line breaks in it are written as spaces). scripts/export_torch.py writes the same format.
+
+#include <mlpslam/atomic_file.hpp>
+#include <mlpslam/error.hpp>
+#include <mlpslam/mlp/model.hpp>
+#include <mlpslam/normalization.hpp>
+
+#include <charconv>
+#include <cmath>
+#include <cstddef>
+#include <filesystem>
+#include <fstream>
+#include <istream>
+#include <ostream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace mlpslam {
+
+/// The first line of every weights file, without the version number.
+inline constexpr std::string_view kMlpFileMagic = "mlpslam-mlp";
+/// The version this library writes and reads.
+inline constexpr int kMlpFileVersion = 1;
+
+namespace detail {
+
+inline void append_mlp_float(std::string& out, float v) {
+    char buf[32];
+    const auto res = std::to_chars(buf, buf + sizeof buf, v);
+    out.append(buf, res.ptr);
+}
+
+/// Line reader that skips blank and '#' lines and splits on spaces and tabs.
+class MlpFileReader {
+public:
+    MlpFileReader(std::istream& in, std::string name) : in_(in), name_(std::move(name)) {}
+
+    /// Reads the next content line; throws "unexpected end of file" naming `expected`.
+    void next(std::string_view expected) {
+        for (;;) {
+            if (!std::getline(in_, line_)) {
+                if (in_.bad()) throw DataError(name_, line_no_, "read error");
+                throw DataError(name_, line_no_ + 1, "unexpected end of file, expected " + std::string(expected));
+            }
+            ++line_no_;
+            if (!line_.empty() && line_.back() == '\r') line_.pop_back();
+            split();
+            if (!tokens_.empty() && tokens_.front().front() != '#') return;
+        }
+    }
+    [[nodiscard]] const std::vector<std::string_view>& tokens() const noexcept { return tokens_; }
+    [[nodiscard]] const std::string& line() const noexcept { return line_; }
+    [[nodiscard]] std::size_t line_no() const noexcept { return line_no_; }
+    [[noreturn]] void fail(const std::string& what) const { throw DataError(name_, line_no_, what); }
+    [[nodiscard]] const std::string& name() const noexcept { return name_; }
+
+    /// Requires the line to start with `key` and hold exactly `count` values after it (any count when npos).
+    void expect_key(std::string_view key, std::size_t count = std::string_view::npos) const {
+        if (tokens_.front() != key) fail("expected '" + std::string(key) + "', got '" + std::string(tokens_.front()) + "'");
+        if (count != std::string_view::npos && tokens_.size() != count + 1)
+            fail("'" + std::string(key) + "' needs " + std::to_string(count) + " values, got " +
+                 std::to_string(tokens_.size() - 1));
+    }
+    /// Token i as a finite float.
+    [[nodiscard]] float number(std::size_t i) const {
+        std::string_view s = tokens_[i];
+        if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+        float v = 0;
+        const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
+        if (res.ec != std::errc{} || res.ptr != s.data() + s.size())
+            fail("expected a number, got '" + std::string(tokens_[i]) + "'");
+        if (!std::isfinite(v)) fail("value '" + std::string(tokens_[i]) + "' is not finite");
+        return v;
+    }
+    /// Token i as a positive integer no larger than `max`.
+    [[nodiscard]] std::size_t count(std::size_t i, std::size_t max) const {
+        const std::string_view s = tokens_[i];
+        std::size_t v = 0;
+        const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
+        if (res.ec != std::errc{} || res.ptr != s.data() + s.size() || v == 0 || v > max)
+            fail("expected an integer in 1.." + std::to_string(max) + ", got '" + std::string(s) + "'");
+        return v;
+    }
+
+private:
+    void split() {
+        tokens_.clear();
+        const std::string_view l = line_;
+        std::size_t i = 0;
+        while (i < l.size()) {
+            while (i < l.size() && (l[i] == ' ' || l[i] == '\t')) ++i;
+            const std::size_t start = i;
+            while (i < l.size() && l[i] != ' ' && l[i] != '\t') ++i;
+            if (i > start) tokens_.push_back(l.substr(start, i - start));
+        }
+    }
+    std::istream& in_;
+    std::string name_;
+    std::string line_;
+    std::vector<std::string_view> tokens_;
+    std::size_t line_no_ = 0;
+};
+
+}  // namespace detail
+
+/// Largest layer width a weights file may declare (a guard against absurd allocations).
+inline constexpr std::size_t kMlpMaxLayerWidth = 1 << 16;
+
+/// Writes `model` in the weights format.
+/// @throws InvalidArgument when the model does not validate.
+inline void write_mlp(std::ostream& out, const MlpModel& model) {
+    model.validate();
+    std::string s;
+    s += kMlpFileMagic;
+    s += ' ' + std::to_string(kMlpFileVersion) + '\n';
+    const std::size_t d = model.input_dims();
+    s += "dims " + std::to_string(d) + "\nscaling";
+    for (auto sc : model.normalizer.scaling) (s += ' ') += to_string(sc);
+    s += "\nmean";
+    for (float v : model.normalizer.mean) s += ' ', detail::append_mlp_float(s, v);
+    s += "\nstd";
+    for (float v : model.normalizer.stddev) s += ' ', detail::append_mlp_float(s, v);
+    std::string provenance = model.trained_on;
+    for (char& c : provenance)
+        if (c == '\n' || c == '\r') c = ' ';
+    s += "\ntrained_on " + provenance + "\nlayers " + std::to_string(model.layers.size()) + '\n';
+    for (const auto& l : model.layers) {
+        s += "layer " + std::to_string(l.inputs) + ' ' + std::to_string(l.outputs) + '\n';
+        for (std::size_t j = 0; j < l.outputs; ++j) {
+            for (std::size_t k = 0; k < l.inputs; ++k) {
+                if (k) s += ' ';
+                detail::append_mlp_float(s, l.w(j, k));
+            }
+            s += '\n';
+        }
+        s += "bias";
+        for (float v : l.bias) s += ' ', detail::append_mlp_float(s, v);
+        s += '\n';
+    }
+    s += "end\n";
+    out << s;
+}
+
+/// Writes `model` to `path` atomically.
+inline void save_mlp(const std::filesystem::path& path, const MlpModel& model) {
+    write_file_atomically(path, [&](std::ostream& out) { write_mlp(out, model); });
+}
+
+/// Parses a weights file from a stream; `name` is used in messages.
+/// @throws DataError naming `name` and the line for a wrong magic or version, a missing or
+/// surplus value, a number that is not finite, widths that do not chain, a normaliser whose
+/// length is not `dims`, a std <= 0, a last layer without 2 outputs, or a truncated file.
+[[nodiscard]] inline MlpModel parse_mlp(std::istream& in, const std::string& name) {
+    detail::MlpFileReader r(in, name);
+    MlpModel m;
+    r.next("the header 'mlpslam-mlp 1'");
+    if (r.tokens().front() != kMlpFileMagic || r.tokens().size() != 2)
+        r.fail("not an mlpslam weights file: expected 'mlpslam-mlp " + std::to_string(kMlpFileVersion) + "'");
+    if (r.tokens()[1] != std::to_string(kMlpFileVersion))
+        r.fail("unsupported weights file version '" + std::string(r.tokens()[1]) + "', this library reads version " +
+               std::to_string(kMlpFileVersion));
+    r.next("'dims D'");
+    r.expect_key("dims", 1);
+    const std::size_t d = r.count(1, kMlpMaxInputDims);
+    r.next("'scaling ...'");
+    r.expect_key("scaling");
+    if (r.tokens().size() != d + 1)
+        r.fail("'scaling' has " + std::to_string(r.tokens().size() - 1) + " values, dims is " + std::to_string(d));
+    for (std::size_t k = 1; k <= d; ++k) {
+        const std::string_view t = r.tokens()[k];
+        if (t == "log1p") m.normalizer.scaling.push_back(FeatureScaling::Log1p);
+        else if (t == "raw") m.normalizer.scaling.push_back(FeatureScaling::Raw);
+        else r.fail("scaling must be 'raw' or 'log1p', got '" + std::string(t) + "'");
+    }
+    for (auto* key : {"mean", "std"}) {
+        r.next(std::string("'") + key + " ...'");
+        r.expect_key(key);
+        if (r.tokens().size() != d + 1)
+            r.fail(std::string("'") + key + "' has " + std::to_string(r.tokens().size() - 1) + " values, dims is " +
+                   std::to_string(d));
+        const bool is_std = std::string_view(key) == "std";
+        auto& v = is_std ? m.normalizer.stddev : m.normalizer.mean;
+        for (std::size_t k = 1; k <= d; ++k) {
+            v.push_back(r.number(k));
+            if (is_std && !(v.back() > 0.0f)) r.fail("every std must be > 0, got '" + std::string(r.tokens()[k]) + "'");
+        }
+    }
+    r.next("'trained_on ...'");
+    r.expect_key("trained_on");
+    {
+        const std::string& line = r.line();
+        const std::size_t at = line.find("trained_on") + std::string_view("trained_on").size();
+        std::size_t start = line.find_first_not_of(" \t", at);
+        m.trained_on = start == std::string::npos ? std::string() : line.substr(start);
+    }
+    r.next("'layers N'");
+    r.expect_key("layers", 1);
+    const std::size_t n_layers = r.count(1, 64);
+    std::size_t previous = d;
+    for (std::size_t l = 0; l < n_layers; ++l) {
+        r.next("'layer " + std::to_string(previous) + " OUT' (layer " + std::to_string(l + 1) + ")");
+        r.expect_key("layer", 2);
+        MlpLayer layer;
+        layer.inputs = r.count(1, kMlpMaxLayerWidth);
+        layer.outputs = r.count(2, kMlpMaxLayerWidth);
+        if (layer.inputs != previous)
+            r.fail("layer " + std::to_string(l + 1) + " has " + std::to_string(layer.inputs) + " inputs, expected " +
+                   std::to_string(previous) + (l == 0 ? " (dims)" : " (outputs of the layer before)"));
+        if (l + 1 == n_layers && layer.outputs != kMlpOutputs)
+            r.fail("the last layer has " + std::to_string(layer.outputs) + " outputs, expected 2 logits");
+        layer.weights.reserve(layer.inputs * layer.outputs);
+        for (std::size_t j = 0; j < layer.outputs; ++j) {
+            r.next("weight row " + std::to_string(j + 1) + " of layer " + std::to_string(l + 1));
+            if (r.tokens().size() != layer.inputs)
+                r.fail("weight row " + std::to_string(j + 1) + " of layer " + std::to_string(l + 1) + " has " +
+                       std::to_string(r.tokens().size()) + " values, expected " + std::to_string(layer.inputs));
+            for (std::size_t k = 0; k < layer.inputs; ++k) layer.weights.push_back(r.number(k));
+        }
+        r.next("'bias ...' of layer " + std::to_string(l + 1));
+        r.expect_key("bias");
+        if (r.tokens().size() != layer.outputs + 1)
+            r.fail("'bias' of layer " + std::to_string(l + 1) + " has " + std::to_string(r.tokens().size() - 1) +
+                   " values, expected " + std::to_string(layer.outputs));
+        for (std::size_t j = 1; j <= layer.outputs; ++j) layer.bias.push_back(r.number(j));
+        previous = layer.outputs;
+        m.layers.push_back(std::move(layer));
+    }
+    r.next("'end'");
+    r.expect_key("end", 0);
+    try {
+        m.validate();
+    } catch (const InvalidArgument& e) {
+        throw DataError(name, r.line_no(), e.what());
+    }
+    return m;
+}
+
+/// Reads a weights file.
+/// @throws DataError naming the file when it cannot be opened, and as parse_mlp.
+[[nodiscard]] inline MlpModel load_mlp(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw DataError(path.string(), 0, "cannot open MLP weights file for reading");
+    return parse_mlp(in, path.string());
+}
+
+}  // namespace mlpslam
