@@ -30,7 +30,10 @@ public:
 private:
     static std::string format(const std::string& file, std::size_t line, std::string_view what) {
         std::string s = file;
-        if (line > 0) s += ":" + std::to_string(line);
+        if (line > 0) {  // two appends: GCC 12 misreports "literal" + string&& under -Wrestrict
+            s += ':';
+            s += std::to_string(line);
+        }
         s += ": ";
         s += what;
         return s;

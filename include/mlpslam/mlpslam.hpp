@@ -15,7 +15,10 @@
 #include <mlpslam/geometry.hpp>
 #include <mlpslam/image.hpp>
 #include <mlpslam/metrics.hpp>
+#include <mlpslam/mlp.hpp>
+#include <mlpslam/mlp_io.hpp>
 #include <mlpslam/normalization.hpp>
 #include <mlpslam/random.hpp>
+#include <mlpslam/trainer.hpp>
 #include <mlpslam/types.hpp>
 #include <mlpslam/version.hpp>

@@ -61,7 +61,10 @@ struct MlpModel {
     /// "3-64-64-2".
     [[nodiscard]] std::string shape_string() const {
         std::string s;
-        for (auto w : layer_sizes()) s += (s.empty() ? "" : "-") + std::to_string(w);
+        for (auto w : layer_sizes()) {
+            if (!s.empty()) s += '-';
+            s += std::to_string(w);
+        }
         return s;
     }
 
