@@ -47,11 +47,8 @@ TEST_CASE("MLP default preset never collapses to one class on a noisy heavy-tail
     for (std::uint64_t seed = 1; seed <= 5; ++seed) {
         const auto data = test::noisy_toy_set(2500, 100 + seed);
         const auto train = test::slice(data, 0, 1750), val = test::slice(data, 1750, 2000), test_set = test::slice(data, 2000, 2500);
-        TrainerConfig cfg = TrainerConfig::defaults();
+        TrainerConfig cfg = TrainerConfig::defaults();  // unmodified but for the seed
         cfg.seed = seed;
-        cfg.hidden = {32};
-        cfg.epochs = 30;
-        cfg.milestones = {20, 26};
         const auto r = train_mlp(train.x, train.y, val.x, val.y, FeatureNormalizer::error_feature_scaling(), cfg);
         const auto cm = evaluate(r.model, test_set);
         INFO("seed " << seed << " accuracy " << cm.accuracy());

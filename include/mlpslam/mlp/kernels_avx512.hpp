@@ -67,12 +67,37 @@ MLPSLAM_DETAIL_TARGET_AVX512 inline __m512 log1p_ps(__m512 x) noexcept {
     return _mm512_mask_blend_ps(_mm512_cmp_ps_mask(x, inf, _CMP_EQ_OQ), r, inf);
 }
 
-/// R output neurons x NV zmm of points: acc = b + sum_k w_k x_k, ReLU, store. With fewer than 8
-/// accumulators the k loop is split into S interleaved partial sums to hide the FMA latency.
-template <int R, int NV>
+/// Stores a block's activations into the next layer's input rows.
+struct StoreRows {
+    float* out;
+    MLPSLAM_DETAIL_TARGET_AVX512 void operator()(int r, int v, __m512 a) const noexcept {
+        _mm512_store_ps(out + r * kTile + v * kLanes, a);
+    }
+};
+
+/// Feeds a block of the last hidden layer straight into the two logits (the output layer fused
+/// into it): acc[c] += W_out(c, j0 + r) * h_r, in two interleaved sets (even and odd r) to halve
+/// the dependency chains. The hidden activations never leave the registers.
+template <int NV>
+struct AccumulateLogits {
+    const float* w_out;  ///< packed output layer: W_out(c, j) at w_out[j * 2 + c]
+    std::size_t j0;
+    __m512 (*acc)[2][NV];  ///< [set][class][vector]
+    MLPSLAM_DETAIL_TARGET_AVX512 void operator()(int r, int v, __m512 a) const noexcept {
+        const std::size_t j = j0 + static_cast<std::size_t>(r);
+        auto& set = acc[r & 1];
+        set[0][v] = _mm512_fmadd_ps(_mm512_set1_ps(w_out[j * 2]), a, set[0][v]);
+        set[1][v] = _mm512_fmadd_ps(_mm512_set1_ps(w_out[j * 2 + 1]), a, set[1][v]);
+    }
+};
+
+/// R output neurons x NV zmm of points: acc = b + sum_k w_k x_k, ReLU, then sink(r, v, acc).
+/// With fewer than 8 accumulators the k loop is split into S interleaved partial sums to hide the
+/// FMA latency.
+template <int R, int NV, class Sink>
 MLPSLAM_DETAIL_TARGET_AVX512 inline void dense_block(const float* __restrict w, const float* __restrict b,
-                                                     const float* __restrict in, std::size_t inputs,
-                                                     float* __restrict out, bool relu) noexcept {
+                                                     const float* __restrict in, std::size_t inputs, bool relu,
+                                                     const Sink& sink) noexcept {
     constexpr int S = (R * NV >= 8) ? 1 : (R * NV >= 4 ? 2 : 4);
     __m512 acc[S][R][NV];
 #pragma GCC unroll 16
@@ -120,17 +145,17 @@ MLPSLAM_DETAIL_TARGET_AVX512 inline void dense_block(const float* __restrict w, 
 #pragma GCC unroll 16
             for (int s = 1; s < S; ++s) a = _mm512_add_ps(a, acc[s][r][v]);
             if (relu) a = _mm512_max_ps(a, zero);
-            _mm512_store_ps(out + r * kTile + v * kLanes, a);
+            sink(r, v, a);
         }
     }
 }
 
 /// The last outputs % kBlock neurons of a layer.
-template <int NV, int... Rs>
+template <int NV, class Sink, int... Rs>
 MLPSLAM_DETAIL_TARGET_AVX512 inline void dense_remainder(std::size_t rem, const float* w, const float* b,
-                                                         const float* in, std::size_t inputs, float* out, bool relu,
-                                                         std::integer_sequence<int, Rs...>) noexcept {
-    ((rem == static_cast<std::size_t>(Rs + 1) ? dense_block<Rs + 1, NV>(w, b, in, inputs, out, relu) : void()), ...);
+                                                         const float* in, std::size_t inputs, bool relu,
+                                                         const Sink& sink, std::integer_sequence<int, Rs...>) noexcept {
+    ((rem == static_cast<std::size_t>(Rs + 1) ? dense_block<Rs + 1, NV>(w, b, in, inputs, relu, sink) : void()), ...);
 }
 
 /// One layer on a tile: rows of `in` (inputs x kTile) to rows of `out` (outputs x kTile).
@@ -141,10 +166,41 @@ MLPSLAM_DETAIL_TARGET_AVX512 inline void dense_layer(const PackedMlp& m, const P
     const float* b = m.bias.data() + layer.bias_offset;
     std::size_t j0 = 0;
     for (; j0 + kBlock <= layer.outputs; j0 += kBlock)
-        dense_block<kBlock, NV>(w + j0 * layer.inputs, b + j0, in, layer.inputs, out + j0 * kTile, relu);
+        dense_block<kBlock, NV>(w + j0 * layer.inputs, b + j0, in, layer.inputs, relu, StoreRows{out + j0 * kTile});
     if (j0 < layer.outputs)
-        dense_remainder<NV>(layer.outputs - j0, w + j0 * layer.inputs, b + j0, in, layer.inputs, out + j0 * kTile, relu,
-                            std::make_integer_sequence<int, kBlock - 1>{});
+        dense_remainder<NV>(layer.outputs - j0, w + j0 * layer.inputs, b + j0, in, layer.inputs, relu,
+                            StoreRows{out + j0 * kTile}, std::make_integer_sequence<int, kBlock - 1>{});
+}
+
+/// The last hidden layer (ReLU) and the output layer in one pass: writes the two logit rows
+/// (2 x kTile) into `logits`.
+template <int NV>
+MLPSLAM_DETAIL_TARGET_AVX512 inline void dense_last_two(const PackedMlp& m, const PackedMlpLayer& hidden,
+                                                        const PackedMlpLayer& output, const float* in,
+                                                        float* logits) noexcept {
+    const float* w = m.weights.data() + hidden.weight_offset;
+    const float* b = m.bias.data() + hidden.bias_offset;
+    const float* w_out = m.weights.data() + output.weight_offset;  // one block of 2 neurons, k-major
+    const float* b_out = m.bias.data() + output.bias_offset;
+    __m512 acc[2][2][NV];
+#pragma GCC unroll 16
+    for (int v = 0; v < NV; ++v) {
+        acc[0][0][v] = _mm512_set1_ps(b_out[0]);
+        acc[0][1][v] = _mm512_set1_ps(b_out[1]);
+        acc[1][0][v] = _mm512_setzero_ps();
+        acc[1][1][v] = _mm512_setzero_ps();
+    }
+    std::size_t j0 = 0;
+    for (; j0 + kBlock <= hidden.outputs; j0 += kBlock)
+        dense_block<kBlock, NV>(w + j0 * hidden.inputs, b + j0, in, hidden.inputs, true, AccumulateLogits<NV>{w_out, j0, acc});
+    if (j0 < hidden.outputs)
+        dense_remainder<NV>(hidden.outputs - j0, w + j0 * hidden.inputs, b + j0, in, hidden.inputs, true,
+                            AccumulateLogits<NV>{w_out, j0, acc}, std::make_integer_sequence<int, kBlock - 1>{});
+#pragma GCC unroll 16
+    for (int v = 0; v < NV; ++v) {
+        _mm512_store_ps(logits + v * kLanes, _mm512_add_ps(acc[0][0][v], acc[1][0][v]));
+        _mm512_store_ps(logits + kTile + v * kLanes, _mm512_add_ps(acc[0][1][v], acc[1][1][v]));
+    }
 }
 
 /// Points [i0, i0 + n) with 16 * (NV - 1) < n <= 16 * NV, through every layer.
@@ -166,9 +222,29 @@ MLPSLAM_DETAIL_TARGET_AVX512 inline void forward_tile(const PackedMlp& m, Featur
         }
     }
     float* in = a;
-    for (std::size_t l = 0; l < m.layers.size(); ++l) {
-        dense_layer<NV>(m, m.layers[l], in, h, l + 1 < m.layers.size());
+    const std::size_t layers = m.layers.size();
+    // Every layer but the last two through L1; the last hidden layer fused with the output layer.
+    const std::size_t separate = layers >= 2 ? layers - 2 : layers;
+    for (std::size_t l = 0; l < separate; ++l) {
+        dense_layer<NV>(m, m.layers[l], in, h, l + 1 < layers);
         std::swap(in, h);
+    }
+    if (layers >= 2) {
+        dense_last_two<NV>(m, m.layers[layers - 2], m.layers[layers - 1], in, h);
+        std::swap(in, h);
+    }
+    if (out.labels && !out.logits && !out.scores) {
+        // Labels only (classify): compare and store bytes in vector registers.
+#pragma GCC unroll 16
+        for (int v = 0; v < NV; ++v) {
+            const std::size_t left = n - static_cast<std::size_t>(v) * kLanes;
+            const __mmask16 gt = _mm512_cmp_ps_mask(_mm512_load_ps(in + kTile + v * kLanes),
+                                                    _mm512_load_ps(in + v * kLanes), _CMP_GT_OQ);
+            const __m128i bytes = _mm_maskz_set1_epi8(gt, 1);
+            const __mmask16 keep = left >= kLanes ? static_cast<__mmask16>(0xffff) : static_cast<__mmask16>((1u << left) - 1u);
+            _mm_mask_storeu_epi8(out.labels + i0 + static_cast<std::size_t>(v) * kLanes, keep, bytes);
+        }
+        return;
     }
     write_mlp_tile_outputs(in, in + kTile, i0, n, out);
 }
