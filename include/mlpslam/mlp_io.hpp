@@ -79,9 +79,15 @@ public:
     /// Requires the line to start with `key` and hold exactly `count` values after it (any count when npos).
     void expect_key(std::string_view key, std::size_t count = std::string_view::npos) const {
         if (tokens_.front() != key) fail("expected '" + std::string(key) + "', got '" + std::string(tokens_.front()) + "'");
-        if (count != std::string_view::npos && tokens_.size() != count + 1)
-            fail("'" + std::string(key) + "' needs " + std::to_string(count) + " values, got " +
-                 std::to_string(tokens_.size() - 1));
+        if (count != std::string_view::npos && tokens_.size() != count + 1) {
+            std::string what(1, '\'');  // appended piecewise: GCC 12 misreports "literal" + string&& (-Wrestrict)
+            what += key;
+            what += "' needs ";
+            what += std::to_string(count);
+            what += " values, got ";
+            what += std::to_string(tokens_.size() - 1);
+            fail(what);
+        }
     }
     /// Token i as a finite float.
     [[nodiscard]] float number(std::size_t i) const {
