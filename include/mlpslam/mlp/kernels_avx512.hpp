@@ -22,6 +22,7 @@
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #endif
 
 namespace mlpslam::detail::avx512 {
@@ -249,9 +250,89 @@ MLPSLAM_DETAIL_TARGET_AVX512 inline void forward_tile(const PackedMlp& m, Featur
     write_mlp_tile_outputs(in, in + kTile, i0, n, out);
 }
 
+/// Batches smaller than this run the neurons-in-lanes kernel: a points-in-lanes tile would
+/// compute 16 lanes for a handful of points.
+inline constexpr std::size_t kSmallBatch = 8;
+
+/// CV zmm of output neurons (16 each) starting at neuron `j0` of a layer, for one point whose
+/// inputs are `in` (padded): acc = b + sum_k W'(:, k) in_k in S interleaved partial sums.
+template <int CV>
+MLPSLAM_DETAIL_TARGET_AVX512 inline void dense_neurons(const float* __restrict wt, std::size_t padded_outputs,
+                                                       const float* __restrict b, const float* __restrict in,
+                                                       std::size_t inputs, float* __restrict out, bool relu) noexcept {
+    constexpr int S = CV >= 3 ? 2 : 4;
+    __m512 acc[S][CV];
+#pragma GCC unroll 16
+    for (int v = 0; v < CV; ++v) {
+        acc[0][v] = _mm512_load_ps(b + v * kLanes);
+#pragma GCC unroll 16
+        for (int s = 1; s < S; ++s) acc[s][v] = _mm512_setzero_ps();
+    }
+    std::size_t k = 0;
+    for (; k + S <= inputs; k += S) {
+#pragma GCC unroll 16
+        for (int s = 0; s < S; ++s) {
+            const __m512 xk = _mm512_set1_ps(in[k + s]);
+            const float* row = wt + (k + s) * padded_outputs;
+#pragma GCC unroll 16
+            for (int v = 0; v < CV; ++v) acc[s][v] = _mm512_fmadd_ps(_mm512_load_ps(row + v * kLanes), xk, acc[s][v]);
+        }
+    }
+    for (; k < inputs; ++k) {
+        const __m512 xk = _mm512_set1_ps(in[k]);
+        const float* row = wt + k * padded_outputs;
+#pragma GCC unroll 16
+        for (int v = 0; v < CV; ++v) acc[0][v] = _mm512_fmadd_ps(_mm512_load_ps(row + v * kLanes), xk, acc[0][v]);
+    }
+#pragma GCC unroll 16
+    for (int v = 0; v < CV; ++v) {
+        __m512 a = acc[0][v];
+#pragma GCC unroll 16
+        for (int s = 1; s < S; ++s) a = _mm512_add_ps(a, acc[s][v]);
+        if (relu) a = _mm512_max_ps(a, _mm512_setzero_ps());
+        _mm512_store_ps(out + v * kLanes, a);
+    }
+}
+
+/// One point through every layer with output neurons in the lanes (small batches).
+/// `workspace` holds 2 x round_up(max_width, 16) floats.
+MLPSLAM_DETAIL_TARGET_AVX512 inline void forward_point(const PackedMlp& m, FeatureView x, std::size_t i,
+                                                       float* workspace, std::size_t buffer_floats,
+                                                       const MlpOutputs& out) noexcept {
+    float* a = workspace;
+    float* h = workspace + buffer_floats;
+    alignas(64) float raw[kLanes] = {};
+    for (std::size_t d = 0; d < m.dims; ++d) raw[d] = x.data[d * x.stride + i];
+    const __m512 v = _mm512_load_ps(raw);
+    _mm512_store_ps(a, _mm512_mask_blend_ps(static_cast<__mmask16>(m.log1p_mask), v, log1p_ps(v)));
+    float* in = a;
+    for (std::size_t l = 0; l < m.layers.size(); ++l) {
+        const PackedMlpLayer& layer = m.layers[l];
+        const float* wt = m.transposed.data() + layer.transposed_offset;
+        const float* b = m.padded_bias.data() + layer.padded_bias_offset;
+        const bool relu = l + 1 < m.layers.size();
+        std::size_t j0 = 0;
+        for (; j0 + 4 * kLanes <= layer.padded_outputs; j0 += 4 * kLanes)
+            dense_neurons<4>(wt + j0, layer.padded_outputs, b + j0, in, layer.inputs, h + j0, relu);
+        switch ((layer.padded_outputs - j0) / kLanes) {
+            case 3: dense_neurons<3>(wt + j0, layer.padded_outputs, b + j0, in, layer.inputs, h + j0, relu); break;
+            case 2: dense_neurons<2>(wt + j0, layer.padded_outputs, b + j0, in, layer.inputs, h + j0, relu); break;
+            case 1: dense_neurons<1>(wt + j0, layer.padded_outputs, b + j0, in, layer.inputs, h + j0, relu); break;
+            default: break;
+        }
+        std::swap(in, h);
+    }
+    write_mlp_tile_outputs(in, in + 1, i, 1, out);
+}
+
 /// Forward pass of a whole batch; `workspace` is 64-byte aligned with workspace_floats(m.max_width) floats.
 MLPSLAM_DETAIL_TARGET_AVX512 inline void mlp_forward(const PackedMlp& m, FeatureView x, float* workspace,
                                                      const MlpOutputs& out) noexcept {
+    if (x.count < kSmallBatch) {
+        const std::size_t buffer = round_up(m.max_width, kLanes);
+        for (std::size_t i = 0; i < x.count; ++i) forward_point(m, x, i, workspace, buffer, out);
+        return;
+    }
     std::size_t i0 = 0;
     for (; i0 + kTile <= x.count; i0 += kTile) forward_tile<kMaxVectors>(m, x, i0, kTile, workspace, out);
     const std::size_t rem = x.count - i0;

@@ -20,6 +20,9 @@ struct PackedMlpLayer {
     std::size_t outputs = 0;
     std::size_t weight_offset = 0;  ///< into PackedMlp::weights; the block at neuron j0 starts j0 * inputs later
     std::size_t bias_offset = 0;    ///< into PackedMlp::bias
+    std::size_t padded_outputs = 0;       ///< outputs rounded up to 16
+    std::size_t transposed_offset = 0;    ///< into PackedMlp::transposed: W'(j, k) at [k * padded_outputs + j]
+    std::size_t padded_bias_offset = 0;   ///< into PackedMlp::padded_bias (padded_outputs values, zeros after outputs)
 };
 
 /// A model folded and packed for a kernel with register block `block` (R output neurons).
@@ -31,6 +34,10 @@ struct PackedMlp {
     std::vector<PackedMlpLayer> layers;
     AlignedVector<float> weights;
     AlignedVector<float> bias;
+    /// The same folded weights transposed (k-major, output neurons contiguous, padded to 16 with
+    /// zeros) for the small-batch kernel that puts neurons, not points, in the lanes.
+    AlignedVector<float> transposed;
+    AlignedVector<float> padded_bias;
 };
 
 /// Folds and packs `model` (validated) for register block `block`.
@@ -55,7 +62,13 @@ struct PackedMlp {
                     b[j] -= w[j * layer.inputs + k] * static_cast<double>(model.normalizer.mean[k]);
                 }
         }
-        PackedMlpLayer pl{layer.inputs, layer.outputs, p.weights.size(), p.bias.size()};
+        PackedMlpLayer pl{layer.inputs, layer.outputs, p.weights.size(), p.bias.size(),
+                          round_up(layer.outputs, 16), p.transposed.size(), p.padded_bias.size()};
+        for (std::size_t k = 0; k < layer.inputs; ++k)
+            for (std::size_t j = 0; j < pl.padded_outputs; ++j)
+                p.transposed.push_back(j < layer.outputs ? static_cast<float>(w[j * layer.inputs + k]) : 0.0f);
+        for (std::size_t j = 0; j < pl.padded_outputs; ++j)
+            p.padded_bias.push_back(j < layer.outputs ? static_cast<float>(b[j]) : 0.0f);
         for (std::size_t j0 = 0; j0 < layer.outputs; j0 += block) {
             const std::size_t r = std::min(block, layer.outputs - j0);
             for (std::size_t k = 0; k < layer.inputs; ++k)
