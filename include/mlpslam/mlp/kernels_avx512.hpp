@@ -1,7 +1,9 @@
 #pragma once
 /// @file mlp/kernels_avx512.hpp
 /// AVX-512F kernel: 16 points per zmm lane set, tiles of kTile points carried through every layer
-/// in an L1-resident workspace, each layer register-blocked over kBlock output neurons.
+/// in an L1-resident workspace, each layer register-blocked over kBlock output neurons, the last
+/// hidden layer fused with the output layer; batches under kSmallBatch points put neurons in the
+/// lanes instead (forward_point).
 /// Compiled through a function target attribute, so it needs no -m flag from the consumer; call it
 /// only where __builtin_cpu_supports("avx512f") holds (MlpClassifier does that).
 
