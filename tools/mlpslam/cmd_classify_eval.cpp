@@ -6,6 +6,8 @@
 #include "mlpslam/cli.hpp"
 #include "mlpslam/eval_methods.hpp"
 
+#include <mlpslam/trainer.hpp>
+
 #include <mlpslam/atomic_file.hpp>
 #include <mlpslam/baselines.hpp>
 #include <mlpslam/dataset.hpp>
@@ -40,6 +42,8 @@ struct ClassifyEvalOptions {
     std::string context_features;  // comma-separated, empty = all
     std::size_t svm_grid_points = 3000;
     bool cfp_or = false;
+    std::string model, mlp_preset = "default";
+    std::vector<std::size_t> mlp_hidden{64, 64};
     std::string roc, split_out;
     bool json = false;
 };
@@ -129,6 +133,10 @@ void classify_eval(Context& context, const ClassifyEvalOptions& o) {
     settings.scaling = parse_feature_scaling(o.scaling);
     settings.svm_grid_points = o.svm_grid_points;
     settings.cfp_or = o.cfp_or;
+    settings.mlp_model = o.model;
+    (void)TrainerConfig::preset(o.mlp_preset);  // reject an unknown preset before any work
+    settings.mlp_preset = o.mlp_preset;
+    settings.mlp_hidden = o.mlp_hidden;
     if (!o.context_features.empty()) {
         settings.context_features.clear();
         std::stringstream ss(o.context_features);
@@ -347,9 +355,15 @@ const Register classify_eval_command{"classify-eval", [](CLI::App& app, Context&
                     "Comma-separated methods (default: every paper method; svm+ only when named)");
     cmd->add_option("--context-features", o->context_features,
                     "Box-context rows for the + methods: depth_z,depth_robust_z,box_u,box_v,depth_m,group_size "
-                    "(default: all)");
+                    "(default: depth_z,depth_robust_z,box_u,box_v)");
     cmd->add_option("--svm-grid-points", o->svm_grid_points,
                     "Training points per SVM grid-search fit (0 = all; the final fit uses all)")
+        ->capture_default_str();
+    cmd->add_option("--model", o->model, "mlp: use this weights file (3 inputs) instead of training");
+    cmd->add_option("--mlp-preset", o->mlp_preset, "Trainer preset of mlp and mlp+: default or paper")
+        ->capture_default_str();
+    cmd->add_option("--mlp-hidden", o->mlp_hidden, "Hidden widths of mlp and mlp+, e.g. 64,64")
+        ->delimiter(',')
         ->capture_default_str();
     cmd->add_flag("--cfp-or", o->cfp_or, "cfp: dynamic if e_Re or e_D is above its threshold (default: and)");
     cmd->add_option("--roc", o->roc, "Write each method's ROC points (first seed) to this CSV");

@@ -5,7 +5,10 @@
 #include <mlpslam/baselines.hpp>
 #include <mlpslam/error.hpp>
 #ifdef MLPSLAM_HAVE_LIBSVM
+#include <mlpslam/mlp.hpp>
+#include <mlpslam/mlp_io.hpp>
 #include <mlpslam/svm.hpp>
+#include <mlpslam/trainer.hpp>
 #endif
 
 #include <utility>
@@ -171,6 +174,85 @@ private:
     std::vector<std::uint8_t> all_mask_, part_mask_;
 };
 
+/// The MLP on (e_I, e_D, e_Re) ("mlp"), or on the errors followed by the box-context rows
+/// ("mlp+"): trained on the training part with the chosen preset (best epoch on the validation
+/// part), or, for "mlp" with --model, loaded from a weights file.
+class MlpMethod final : public EvalMethod {
+public:
+    MlpMethod(const MethodSettings& s, bool with_context) : settings_(s), with_context_(with_context) {}
+    void fit(const EvalPart& train, const EvalPart& validation) override {
+        if (!with_context_ && !settings_.mlp_model.empty()) {
+            MlpModel model = load_mlp(settings_.mlp_model);
+            if (model.input_dims() != kErrorFeatureCount)
+                throw DataError(settings_.mlp_model, 0,
+                                "the mlp method needs a model with 3 inputs (e_I, e_D, e_Re), this one has " +
+                                    std::to_string(model.input_dims()));
+            classifier_.emplace(std::move(model));
+            loaded_ = true;
+            return;
+        }
+        TrainerConfig config = TrainerConfig::preset(settings_.mlp_preset);
+        config.hidden = settings_.mlp_hidden;
+        config.seed = settings_.seed + 1;
+        const auto scaling = method_scaling(settings_, with_context_);
+        TrainingResult r;
+        if (with_context_) {
+            FeatureBatch t, v;
+            train.with_box_context(settings_.context_features, t);
+            validation.with_box_context(settings_.context_features, v);
+            r = train_mlp(t, train.labels, v, validation.labels, scaling, config);
+        } else {
+            r = train_mlp(train.errors, train.labels, validation.errors, validation.labels, scaling, config);
+        }
+        best_epoch_ = r.best_epoch;
+        best_val_loss_ = r.best_val_loss;
+        epochs_ = config.epochs;
+        classifier_.emplace(std::move(r.model));
+    }
+    void classify(const EvalPart& part, std::span<std::uint8_t> labels) override {
+        classifier_->classify(input(part), labels);
+    }
+    bool score(const EvalPart& part, std::span<float> scores) override {
+        classifier_->dynamic_score(input(part), scores);
+        return true;
+    }
+    nlohmann::json params() const override {
+        nlohmann::json extras = nlohmann::json::array();
+        if (with_context_)
+            for (auto f : settings_.context_features) extras.push_back(kBoxContextFeatureNames[static_cast<std::size_t>(f)]);
+        std::vector<std::size_t> shape;
+        for (const auto& l : classifier_->model().layers) shape.push_back(l.inputs);
+        shape.push_back(2);
+        nlohmann::json j{{"shape", shape},
+                         {"backend", std::string(to_string(classifier_->backend()))},
+                         {"context_features", extras}};
+        if (loaded_) {
+            j["model"] = settings_.mlp_model;
+        } else {
+            j["preset"] = settings_.mlp_preset;
+            j["epochs"] = epochs_;
+            j["best_epoch"] = best_epoch_;
+            j["best_val_loss"] = best_val_loss_;
+        }
+        return j;
+    }
+
+private:
+    FeatureView input(const EvalPart& part) {
+        if (!with_context_) return part.errors;
+        part.with_box_context(settings_.context_features, joined_);
+        return joined_;
+    }
+
+    MethodSettings settings_;
+    bool with_context_;
+    bool loaded_ = false;
+    std::size_t best_epoch_ = 0, epochs_ = 0;
+    double best_val_loss_ = 0.0;
+    FeatureBatch joined_;
+    std::optional<MlpClassifier> classifier_;
+};
+
 #ifdef MLPSLAM_HAVE_LIBSVM
 /// RBF SVM (libsvm), C and gamma by grid search on the validation part; with `with_context`
 /// (svm+) the chosen box-context rows follow the three errors, as mlp+ takes them.
@@ -227,8 +309,11 @@ private:
 
 std::vector<MethodEntry> eval_methods() {
     std::vector<MethodEntry> m;
-    // The MLP ("mlp": paper 87.71 / 87.64) and the MLP with box context ("mlp+", no paper
-    // figure; EvalPart::with_box_context gives its inputs) go here, first, in this order.
+    m.push_back({"mlp", false, true, 87.71, 87.64,
+                 [](const MethodSettings& s) { return std::make_unique<MlpMethod>(s, false); }});
+    // Not in the paper: the MLP given what the rules know about the point's box.
+    m.push_back({"mlp+", true, true, std::nullopt, std::nullopt,
+                 [](const MethodSettings& s) { return std::make_unique<MlpMethod>(s, true); }});
 #ifdef MLPSLAM_HAVE_LIBSVM
     m.push_back({"svm", false, true, 84.19, 84.58,
                  [](const MethodSettings& s) { return std::make_unique<SvmMethod>(s, false); }});

@@ -58,10 +58,16 @@ struct MethodSettings {
     std::uint64_t seed = 0;                         ///< the split's seed, for anything random
     std::size_t svm_grid_points = 3000;             ///< grid-search subsample of the SVM (0 = all)
     bool cfp_or = false;                            ///< CfpLike combines its thresholds with "or"
-    /// Box-context rows the "+" methods (svm+, later mlp+) append after the three errors.
-    std::vector<BoxContextFeature> context_features{
-        BoxContextFeature::DepthZ, BoxContextFeature::DepthRobustZ, BoxContextFeature::BoxU,
-        BoxContextFeature::BoxV,   BoxContextFeature::DepthM,       BoxContextFeature::GroupSize};
+    std::string mlp_model;                          ///< "mlp" loads this weights file instead of training (empty: train)
+    std::string mlp_preset = "default";             ///< trainer preset of mlp / mlp+ ("default" or "paper")
+    std::vector<std::size_t> mlp_hidden{64, 64};    ///< hidden widths of mlp / mlp+
+    /// Box-context rows the "+" methods (mlp+, svm+) append after the three errors.
+    /// The default keeps the rows that carry box geometry (the point's depth relative to its box,
+    /// its place in the box) and leaves out depth_m and group_size: on the one shipped drive those
+    /// two mostly identify the object (the tram is the only far, big box), so they raise scores
+    /// without telling static from dynamic (measured in docs/results.md).
+    std::vector<BoxContextFeature> context_features{BoxContextFeature::DepthZ, BoxContextFeature::DepthRobustZ,
+                                                    BoxContextFeature::BoxU, BoxContextFeature::BoxV};
 };
 
 /// The per-row scaling a learned method passes to its normaliser: the shared error scaling
