@@ -60,40 +60,24 @@ std::vector<FeatureScaling> method_scaling(const MethodSettings& settings, bool 
 
 namespace {
 
-/// e_D only (DS-SLAM's rule).
-class EpipolarMethod final : public EvalMethod {
+/// A one-threshold rule on the errors: e_D only (DS-SLAM's rule, EpipolarOnly) or e_Re per
+/// point (PointSLOT-like, PointSlotLike); `report` names its fitted threshold.
+template <class Rule>
+class ThresholdMethod final : public EvalMethod {
 public:
-    explicit EpipolarMethod(const MethodSettings& s) : rule_(error_scaling(s.scaling)) {}
+    using Report = nlohmann::json (*)(const Rule&);
+    ThresholdMethod(const MethodSettings& s, Report report) : rule_(error_scaling(s.scaling)), report_(report) {}
     void fit(const EvalPart& train, const EvalPart&) override { rule_.fit(train.errors, train.labels); }
     void classify(const EvalPart& part, std::span<std::uint8_t> labels) override { rule_.classify(part.errors, labels); }
     bool score(const EvalPart& part, std::span<float> scores) override {
         rule_.dynamic_score(part.errors, scores);
         return true;
     }
-    nlohmann::json params() const override {
-        return {{"tau_D", rule_.threshold()}, {"tau_D_px", rule_.threshold_px()}};
-    }
+    nlohmann::json params() const override { return report_(rule_); }
 
 private:
-    EpipolarOnly rule_;
-};
-
-/// e_Re per point (PointSLOT-like).
-class PointSlotMethod final : public EvalMethod {
-public:
-    explicit PointSlotMethod(const MethodSettings& s) : rule_(error_scaling(s.scaling)) {}
-    void fit(const EvalPart& train, const EvalPart&) override { rule_.fit(train.errors, train.labels); }
-    void classify(const EvalPart& part, std::span<std::uint8_t> labels) override { rule_.classify(part.errors, labels); }
-    bool score(const EvalPart& part, std::span<float> scores) override {
-        rule_.dynamic_score(part.errors, scores);
-        return true;
-    }
-    nlohmann::json params() const override {
-        return {{"tau_Re", rule_.threshold()}, {"tau_Re_px2", rule_.threshold_px2()}};
-    }
-
-private:
-    PointSlotLike rule_;
+    Rule rule_;
+    Report report_;
 };
 
 /// DBSCAN on box depths, then e_Re and e_D thresholds (CFP-SLAM-like). eps and min_pts come
@@ -319,10 +303,18 @@ std::vector<MethodEntry> eval_methods() {
                  [](const MethodSettings& s) { return std::make_unique<SvmMethod>(s, false); }});
 #endif
     m.push_back({"pointslot", false, true, 81.36, 81.43,
-                 [](const MethodSettings& s) { return std::make_unique<PointSlotMethod>(s); }});
+                 [](const MethodSettings& s) {
+                     return std::make_unique<ThresholdMethod<PointSlotLike>>(s, [](const PointSlotLike& r) -> nlohmann::json {
+                         return {{"tau_Re", r.threshold()}, {"tau_Re_px2", r.threshold_px2()}};
+                     });
+                 }});
     m.push_back({"cfp", true, true, 73.61, 71.10, [](const MethodSettings& s) { return std::make_unique<CfpMethod>(s); }});
     m.push_back({"epipolar", false, true, 60.10, 61.32,
-                 [](const MethodSettings& s) { return std::make_unique<EpipolarMethod>(s); }});
+                 [](const MethodSettings& s) {
+                     return std::make_unique<ThresholdMethod<EpipolarOnly>>(s, [](const EpipolarOnly& r) -> nlohmann::json {
+                         return {{"tau_D", r.threshold()}, {"tau_D_px", r.threshold_px()}};
+                     });
+                 }});
 #ifdef MLPSLAM_HAVE_LIBSVM
     // Not in the paper: the SVM given the box context, to see what the extras are worth to a
     // learned classifier (run with --methods ...,svm+).
