@@ -12,38 +12,12 @@ trains sklearn.svm.SVC(kernel="rbf", C, gamma) on the training rows and reports 
 accuracy beside mlpslam's. Needs Debian's python3-sklearn (run with /usr/bin/python3).
 """
 import argparse
-import csv
 import json
-import math
-import os
 import sys
 
-import numpy as np
 from sklearn.svm import SVC
 
-FEATURES = ("e_I", "e_D", "e_Re")
-
-
-def read_rows(path):
-    with open(path, newline="") as f:
-        reader = csv.DictReader(f)
-        rows = [r for r in reader if any(v.strip() for v in r.values() if v is not None)]
-    return rows
-
-
-def features(rows, indices, scaling):
-    x = np.empty((len(indices), len(FEATURES)), dtype=np.float64)
-    y = np.empty(len(indices), dtype=np.int64)
-    for k, i in enumerate(indices):
-        r = rows[i]
-        for d, name in enumerate(FEATURES):
-            v = float(r[name])
-            if scaling[d] == "log1p":
-                v = math.log1p(max(v, 0.0))
-            x[k, d] = np.float32(v)
-        c = r["class"].strip().lower()
-        y[k] = 1 if c in ("1", "dynamic") else 0
-    return x, y
+from split_io import features, load_split, split_rows, zscore
 
 
 def main():
@@ -51,25 +25,14 @@ def main():
     ap.add_argument("split", help="JSON written by mlpslam classify-eval --split-out")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     args = ap.parse_args()
-    with open(args.split) as f:
-        split = json.load(f)
+    split = load_split(args.split)
     if "svm" not in split:
         sys.exit("error: %s has no 'svm' entry: run classify-eval with the svm method" % args.split)
-    def locate(path):  # relative paths: from the current folder, else from the split file's
-        if os.path.isabs(path) or os.path.exists(path):
-            return path
-        return os.path.join(os.path.dirname(os.path.abspath(args.split)), path)
-
-    rows = read_rows(locate(split["data"]))
-    test_rows = rows if split["test_data"] == split["data"] else read_rows(locate(split["test_data"]))
+    rows, test_rows = split_rows(split, args.split)
     scaling = split["scaling"]
     x_train, y_train = features(rows, split["train"], scaling)
     x_test, y_test = features(test_rows, split["test"], scaling)
-    mean = x_train.mean(axis=0)
-    std = x_train.std(axis=0)
-    std[std < 1e-6] = 1.0
-    z_train = (x_train - mean) / std
-    z_test = (x_test - mean) / std
+    z_train, z_test = zscore(x_train, x_test)
     c = float(split["svm"]["C"])
     gamma = float(split["svm"]["gamma"])
     svc = SVC(kernel="rbf", C=c, gamma=gamma, tol=1e-3, cache_size=200)
