@@ -17,7 +17,9 @@ the weights of the epoch with the lowest one (strictly lower, finite weights). P
 when logit 1 > logit 0 (a tie is static), dynamic the positive class of F1.
 
 The random streams differ from mlpslam's, so compare distributions (several torch seeds, several
-splits), not single runs. With --mlpslam-json (classify-eval's --json output for the same seed;
+splits), not single runs; or give --mlpslam-rng, which initialises and shuffles with a port of
+mlpslam::Rng (seed = split seed + 1, as classify-eval) so that torch starts from mlpslam's weights
+and sees its mini-batches, and only float rounding differs. With --mlpslam-json (classify-eval's --json output for the same seed;
 one per split, in the same order) it prints mlpslam's mlp test accuracy and F1 beside torch's mean;
 with several splits it also prints a Markdown table and the mean difference. Exit status 1 when
 a --mlpslam-json is given and |mean difference| > 1 point. Needs Debian's python3-torch (run with
@@ -35,6 +37,62 @@ import torch.nn.functional as F
 
 from split_io import features, load_split, split_rows, zscore
 
+M64 = (1 << 64) - 1
+
+
+class MlpslamRng:
+    """Port of mlpslam::Rng (include/mlpslam/random.hpp): xoshiro256** seeded through SplitMix64,
+    Box-Muller normal(), Fisher-Yates shuffle with Lemire's unbiased uniform_index()."""
+
+    def __init__(self, seed):
+        x = seed & M64
+        self.s = []
+        for _ in range(4):
+            x = (x + 0x9E3779B97F4A7C15) & M64
+            z = x
+            z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & M64
+            z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & M64
+            self.s.append(z ^ (z >> 31))
+
+    @staticmethod
+    def _rotl(x, k):
+        return ((x << k) | (x >> (64 - k))) & M64
+
+    def next(self):
+        s = self.s
+        result = (self._rotl((s[1] * 5) & M64, 7) * 9) & M64
+        t = (s[1] << 17) & M64
+        s[2] ^= s[0]
+        s[3] ^= s[1]
+        s[1] ^= s[2]
+        s[0] ^= s[3]
+        s[2] ^= t
+        s[3] = self._rotl(s[3], 45)
+        return result
+
+    def uniform_index(self, n):
+        threshold = ((1 << 64) - n) % n
+        while True:
+            p = self.next() * n
+            if (p & M64) >= threshold:
+                return p >> 64
+
+    def uniform(self):
+        return (self.next() >> 11) * 2.0 ** -53
+
+    def normal(self):
+        u1 = self.uniform()
+        while u1 <= 0.0:
+            u1 = self.uniform()
+        u2 = self.uniform()
+        return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+    def shuffle(self, values):
+        for i in range(len(values), 1, -1):
+            j = self.uniform_index(i)
+            values[i - 1], values[j] = values[j], values[i - 1]
+
+
 # mlpslam's TrainerConfig presets (include/mlpslam/trainer.hpp)
 PRESETS = {
     "default": {"lr": 1e-3, "batch": 128, "epochs": 80, "milestones": [50, 70], "gamma": 0.1},
@@ -42,14 +100,18 @@ PRESETS = {
 }
 
 
-def make_net(sizes):
+def make_net(sizes, rng=None):
     layers = []
     for l in range(len(sizes) - 1):
         lin = torch.nn.Linear(sizes[l], sizes[l + 1])
         last = l + 2 == len(sizes)
         std = math.sqrt(2.0 / (sizes[l] + sizes[l + 1])) if last else math.sqrt(2.0 / sizes[l])
         with torch.no_grad():
-            lin.weight.normal_(0.0, std)
+            if rng is None:
+                lin.weight.normal_(0.0, std)
+            else:  # mlpslam's draw order: row-major (output j, input k), float(std * normal())
+                w = [[std * rng.normal() for _ in range(sizes[l])] for _ in range(sizes[l + 1])]
+                lin.weight.copy_(torch.tensor(w, dtype=torch.float64).float())
             lin.bias.zero_()
         layers.append(lin)
         if not last:
@@ -68,17 +130,25 @@ def metrics(logits, y):
     return acc, (2.0 * tp / den if den else 0.0)
 
 
-def train(z_train, y_train, z_val, y_val, hidden, preset, seed):
+def train(z_train, y_train, z_val, y_val, hidden, preset, seed, mlpslam_rng=False):
+    """mlpslam_rng: initialise and shuffle with a port of mlpslam::Rng(seed), as train_mlp does
+    (cumulative in-place shuffles of one order), instead of torch's generators."""
     torch.manual_seed(seed)
     gen = torch.Generator().manual_seed(seed + 1000003)  # shuffling stream
-    net = make_net([z_train.shape[1]] + hidden + [2])
+    rng = MlpslamRng(seed) if mlpslam_rng else None
+    net = make_net([z_train.shape[1]] + hidden + [2], rng)
+    order_list = list(range(z_train.shape[0]))
     opt = torch.optim.Adam(net.parameters(), lr=preset["lr"], betas=(0.9, 0.999), eps=1e-8)
     sched = torch.optim.lr_scheduler.MultiStepLR(opt, milestones=preset["milestones"], gamma=preset["gamma"])
     n = z_train.shape[0]
     best, best_epoch, best_state = math.inf, 0, None
     for epoch in range(preset["epochs"]):
         net.train()
-        order = torch.randperm(n, generator=gen)
+        if rng is None:
+            order = torch.randperm(n, generator=gen)
+        else:
+            rng.shuffle(order_list)
+            order = torch.tensor(order_list)
         loss_sum = 0.0
         for start in range(0, n, preset["batch"]):
             idx = order[start:start + preset["batch"]]
@@ -118,8 +188,10 @@ def compare(split_path, ours_path, args, hidden, preset):
     z_train, z_val, z_test = (torch.tensor(z, dtype=torch.float32) for z in zscore(x_train, x_val, x_test))
     y_train, y_val, y_test = (torch.tensor(y) for y in (y_train, y_val, y_test))
     runs = []
-    for s in args.torch_seeds:
-        net, best_epoch, best_val = train(z_train, y_train, z_val, y_val, hidden, preset, s)
+    # --mlpslam-rng: one run with mlpslam's own streams (classify-eval's trainer seed = split seed + 1)
+    seeds = [int(split["seed"]) + 1] if args.mlpslam_rng else args.torch_seeds
+    for s in seeds:
+        net, best_epoch, best_val = train(z_train, y_train, z_val, y_val, hidden, preset, s, args.mlpslam_rng)
         with torch.no_grad():
             acc, f1 = metrics(net(z_test), y_test)
         runs.append({"torch_seed": s, "test_accuracy": acc, "test_f1": f1, "best_epoch": best_epoch,
@@ -132,6 +204,7 @@ def compare(split_path, ours_path, args, hidden, preset):
         "train": len(split["train"]),
         "validation": len(split["validation"]),
         "test": len(split["test"]),
+        "rng": "mlpslam" if args.mlpslam_rng else "torch",
         "torch_runs": runs,
         "torch_test_accuracy": float(np.mean([r["test_accuracy"] for r in runs])),
         "torch_test_accuracy_std": float(np.std([r["test_accuracy"] for r in runs], ddof=1)) if len(runs) > 1 else 0.0,
@@ -159,7 +232,7 @@ def print_one(r):
     print("split %s (seed %s): train %d, validation %d, test %d; preset %s, hidden %s"
           % (r["split"], r["split_seed"], r["train"], r["validation"], r["test"], r["preset"], r["hidden"]))
     for run in r["torch_runs"]:
-        print("  torch seed %d: test accuracy %.2f %%, F1 %.2f %%, best epoch %d (val loss %.4f)"
+        print("  " + ("mlpslam Rng seed" if r["rng"] == "mlpslam" else "torch seed") + " %d: test accuracy %.2f %%, F1 %.2f %%, best epoch %d (val loss %.4f)"
               % (run["torch_seed"], 100 * run["test_accuracy"], 100 * run["test_f1"], run["best_epoch"],
                  run["best_val_loss"]))
     print("  torch mean:   test accuracy %.2f %% (std %.2f), F1 %.2f %%"
@@ -179,6 +252,9 @@ def main():
     ap.add_argument("--preset", choices=sorted(PRESETS), default="default", help="mlpslam's trainer preset")
     ap.add_argument("--hidden", default="64,64", help="hidden widths, e.g. 64,64")
     ap.add_argument("--torch-seeds", default="0,1,2", help="comma-separated torch seeds (default 0,1,2)")
+    ap.add_argument("--mlpslam-rng", action="store_true",
+                    help="one run per split with a port of mlpslam's Rng (seed = split seed + 1) for the "
+                         "initialisation and shuffling: same start and batches as classify-eval's mlp")
     ap.add_argument("--threads", type=int, default=1, help="torch intra-op threads (default 1)")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     args = ap.parse_args()
@@ -205,9 +281,10 @@ def main():
         print(json.dumps(summary if len(results) > 1 else results[0]))
     elif len(results) > 1:
         print()
+        what = "mlpslam Rng" if args.mlpslam_rng else "mean of %d" % len(args.torch_seeds)
         if with_ours:
-            print("| Split seed | mlpslam mlp acc %% | torch acc %% (mean of %d) | Difference (points) | mlpslam F1 %% | torch F1 %% |"
-                  % len(args.torch_seeds))
+            print("| Split seed | mlpslam mlp acc %% | torch acc %% (%s) | Difference (points) | mlpslam F1 %% | torch F1 %% |"
+                  % what)
             print("|---|---|---|---|---|---|")
             for r in results:
                 print("| %s | %.2f | %.2f | %+.2f | %.2f | %.2f |"
@@ -219,7 +296,7 @@ def main():
                      100 * np.mean([r["mlpslam_test_f1"] for r in results]),
                      100 * np.mean([r["torch_test_f1"] for r in results])))
         else:
-            print("| Split seed | torch acc %% (mean of %d) | torch F1 %% |" % len(args.torch_seeds))
+            print("| Split seed | torch acc %% (%s) | torch F1 %% |" % what)
             print("|---|---|---|")
             for r in results:
                 print("| %s | %.2f | %.2f |" % (r["split_seed"], 100 * r["torch_test_accuracy"], 100 * r["torch_test_f1"]))
