@@ -106,6 +106,14 @@ TEST_CASE("labelled CSV: write then read round-trips exactly") {
         CHECK(a.e_epipolar_px == b.e_epipolar_px);
     }
     CHECK_THROWS_AS(ds.append(LabelledPoint{}, std::vector<std::string>{"1"}), InvalidArgument);
+    // A value that would break the CSV, or extras that do not fill the table, are refused before writing.
+    auto broken = ds;
+    broken.extra_values[3] = "1,5";
+    std::ostringstream sink;
+    CHECK_THROWS_AS(write_labelled_csv(sink, broken), InvalidArgument);
+    broken = ds;
+    broken.rows.push_back(LabelledPoint{});
+    CHECK_THROWS_AS(write_labelled_csv(sink, broken), InvalidArgument);
 }
 
 TEST_CASE("labelled CSV: headerless files and extra columns") {

@@ -258,6 +258,9 @@ TEST_CASE("KITTI and TUM pose files round-trip and malformed lines name the line
     expect_error(good + "\n" + "1 0 0 0 0 1 0 0 x 0 1 0\n", "poses.txt:3:", false);
     expect_error("# t tx ty tz qx qy qz qw\n0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0\n", "poses.txt:3:", true);
     expect_error("0 0 0 0 0 0 0 0\n", "poses.txt:1:", true);
+    // A scaled "rotation" and a timestamp going back are errors, not silent garbage.
+    expect_error(good + "2 0 0 0 0 2 0 0 0 0 2 0\n", "poses.txt:2:", false);
+    expect_error("0 0 0 0 0 0 0 1\n0.5 0 0 0 0 0 0 1\n0.2 0 0 0 0 0 0 1\n", "poses.txt:3:", true);
     try {
         (void)mlpslam::read_kitti_poses(dir / "missing.txt");
         FAIL("no exception");

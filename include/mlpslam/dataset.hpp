@@ -271,7 +271,18 @@ inline void append_number(std::string& out, float v) {
 }
 
 /// Writes the header and rows (class as 0/1, floats in shortest round-trip form, extras as stored).
+/// @throws InvalidArgument when the extras do not fill rows x extra columns, or a name or value
+/// holds a comma or a line break (the file could not be read back).
 inline void write_labelled_csv(std::ostream& out, const LabelledDataset& ds) {
+    if (ds.extra_values.size() != ds.rows.size() * ds.extra_columns.size())
+        throw InvalidArgument("write_labelled_csv: " + std::to_string(ds.extra_values.size()) + " extra values for " +
+                              std::to_string(ds.rows.size()) + " rows x " + std::to_string(ds.extra_columns.size()) +
+                              " extra columns");
+    auto plain = [](const std::string& v) { return v.find_first_of(",\r\n") == std::string::npos; };
+    for (const auto& c : ds.extra_columns)
+        if (c.empty() || !plain(c)) throw InvalidArgument("write_labelled_csv: extra column name '" + c + "' is empty or holds a comma or line break");
+    for (const auto& v : ds.extra_values)
+        if (!plain(v)) throw InvalidArgument("write_labelled_csv: extra value '" + v + "' holds a comma or line break");
     std::string line;
     for (std::size_t c = 0; c < kLabelledCsvColumns.size(); ++c) {
         if (c) line += ',';

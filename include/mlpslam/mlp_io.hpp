@@ -236,7 +236,7 @@ inline void save_mlp(const std::filesystem::path& path, const MlpModel& model) {
                    std::to_string(previous) + (l == 0 ? " (dims)" : " (outputs of the layer before)"));
         if (l + 1 == n_layers && layer.outputs != kMlpOutputs)
             r.fail("the last layer has " + std::to_string(layer.outputs) + " outputs, expected 2 logits");
-        layer.weights.reserve(layer.inputs * layer.outputs);
+        // No reserve: a malformed header must not ask for gigabytes before its rows are read.
         for (std::size_t j = 0; j < layer.outputs; ++j) {
             r.next("weight row " + std::to_string(j + 1) + " of layer " + std::to_string(l + 1));
             if (r.tokens().size() != layer.inputs)

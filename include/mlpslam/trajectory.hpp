@@ -98,7 +98,10 @@ inline bool parse_numbers(std::string_view line, std::vector<double>& out) {
         Eigen::Matrix<double, 3, 4> m;
         for (int r = 0; r < 3; ++r)
             for (int c = 0; c < 4; ++c) m(r, c) = v[static_cast<std::size_t>(r * 4 + c)];
-        poses.push_back(RigidMotion::from_matrix3x4(m));
+        const RigidMotion pose = RigidMotion::from_matrix3x4(m);
+        if (!pose.is_valid(1e-4))
+            throw DataError(name, line_no, "KITTI pose's rotation is not orthonormal with determinant +1");
+        poses.push_back(pose);
     }
     if (in.bad()) throw DataError(name, line_no, "read error");
     return poses;
@@ -126,8 +129,8 @@ inline void write_kitti_poses(const std::filesystem::path& path, std::span<const
 
 /// Parses a TUM trajectory: "timestamp tx ty tz qx qy qz qw" per line, '#' comments allowed. The
 /// quaternion is normalised.
-/// @throws DataError naming `name` and the line for a line without exactly 8 finite numbers or a
-/// zero quaternion.
+/// @throws DataError naming `name` and the line for a line without exactly 8 finite numbers, a
+/// zero quaternion, or a timestamp that does not increase.
 [[nodiscard]] inline std::vector<TimedPose> parse_tum_trajectory(std::istream& in, const std::string& name) {
     std::vector<TimedPose> poses;
     std::string line;
@@ -144,6 +147,9 @@ inline void write_kitti_poses(const std::filesystem::path& path, std::span<const
         Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
         if (!(q.norm() > 1e-12)) throw DataError(name, line_no, "TUM pose line has a zero quaternion");
         q.normalize();
+        if (!poses.empty() && !(v[0] > poses.back().timestamp_s))
+            throw DataError(name, line_no, "TUM timestamps must increase line by line (" + std::to_string(v[0]) +
+                                               " follows " + std::to_string(poses.back().timestamp_s) + ")");
         TimedPose p;
         p.timestamp_s = v[0];
         p.pose.rotation = q.toRotationMatrix();

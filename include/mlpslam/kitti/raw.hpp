@@ -87,7 +87,7 @@ struct OxtsPacket {
     if (rows.size() != 1) throw DataError(path.string(), 0, "expected one line of 30 numbers, got " + std::to_string(rows.size()) + " lines");
     OxtsPacket p;
     std::copy(rows[0].begin(), rows[0].end(), p.values.begin());
-    if (std::abs(p.lat_deg()) > 90.0 || std::abs(p.lon_deg()) > 180.0)
+    if (!(std::abs(p.lat_deg()) < 90.0) || !(std::abs(p.lon_deg()) <= 180.0))  // the Mercator y diverges at the poles
         throw DataError(path.string(), 1, "latitude or longitude out of range");
     return p;
 }

@@ -199,7 +199,7 @@ inline void split_blanks(std::string_view line, std::vector<std::string_view>& o
             ok = num(0, 4, y) && num(5, 2, mo) && num(8, 2, d) && num(11, 2, h) && num(14, 2, mi) &&
                  detail::parse_double(std::string_view(line).substr(17), s) && dash1 == '-' && dash2 == '-' &&
                  colon1 == ':' && colon2 == ':' && line[10] == ' ' && mo >= 1 && mo <= 12 && d >= 1 && d <= 31 &&
-                 h < 24 && mi < 60 && s >= 0 && s < 61;
+                 h >= 0 && h < 24 && mi >= 0 && mi < 60 && s >= 0 && s < 61;
         }
         if (!ok) throw DataError(path.string(), line_no, "expected 'YYYY-MM-DD HH:MM:SS.fff', got '" + line + "'");
         // Days from civil (proleptic Gregorian), Howard Hinnant's algorithm.

@@ -170,7 +170,7 @@ struct TrackInfo {
 
 /// Every track's boxes per frame and motion summary for one drive.
 struct DriveObjects {
-    std::vector<TrackInfo> tracks;                   ///< by track id
+    std::vector<TrackInfo> tracks;                   ///< in file order; tracklets without poses are left out, so look up by TrackInfo::track_id
     std::vector<std::vector<FrameObject>> by_frame;  ///< by frame, the tracks annotated in it
     double moving_speed_mps = 2.0;                   ///< threshold the flags were computed with
 
