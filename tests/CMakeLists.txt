@@ -9,9 +9,10 @@ target_include_directories(mlpslam_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(mlpslam_tests PRIVATE MLPSLAM_CLI_PATH="$<TARGET_FILE:mlpslam_cli_main>")
 add_dependencies(mlpslam_tests mlpslam_cli_main)
 
-# Tests tagged [slow] (whole-drive work) are left out of the sanitizer build.
+# Tests tagged [slow] (whole-drive work) are left out of the sanitizer build; "~[.]" keeps the
+# hidden manual cases out too (Catch2 includes them as soon as any test spec is given).
 if(MLPSLAM_SANITIZE)
-  catch_discover_tests(mlpslam_tests TEST_SPEC "~[slow]" PROPERTIES TIMEOUT 900)
+  catch_discover_tests(mlpslam_tests TEST_SPEC "~[slow]~[.]" PROPERTIES TIMEOUT 900)
 else()
   catch_discover_tests(mlpslam_tests PROPERTIES TIMEOUT 900)
 endif()

@@ -83,9 +83,9 @@ TEST_CASE("classify-eval --json: shape and fixed-seed determinism", "[baselines]
         CHECK_FALSE(m.contains("accuracy_std"));
     }
 #ifdef MLPSLAM_HAVE_LIBSVM
-    CHECK(names == std::vector<std::string>{"svm", "pointslot", "cfp", "epipolar"});
+    CHECK(names == std::vector<std::string>{"mlp", "mlp+", "svm", "pointslot", "cfp", "epipolar"});
 #else
-    CHECK(names == std::vector<std::string>{"pointslot", "cfp", "epipolar"});
+    CHECK(names == std::vector<std::string>{"mlp", "mlp+", "pointslot", "cfp", "epipolar"});
 #endif
     // the same seed gives the same numbers (timings aside)
     const auto b = run({"classify-eval", "--data", csv, "--seed", "3", "--json"});
