@@ -158,12 +158,38 @@ private:
     std::vector<std::uint8_t> all_mask_, part_mask_;
 };
 
+/// The input rows of a learned method: the three errors, or, for a "+" method, the errors
+/// followed by the chosen box-context rows (EvalPart::with_box_context).
+class MethodInput {
+public:
+    MethodInput(const MethodSettings& s, bool with_context) : features_(s.context_features), with_context_(with_context) {}
+    /// The rows of `part`; the view stays valid until the next call.
+    FeatureView of(const EvalPart& part) {
+        if (!with_context_) return part.errors;
+        part.with_box_context(features_, joined_);
+        return joined_;
+    }
+    /// Names of the context rows, for the report (empty for a plain method).
+    [[nodiscard]] nlohmann::json context_names() const {
+        nlohmann::json names = nlohmann::json::array();
+        if (with_context_)
+            for (auto f : features_) names.push_back(kBoxContextFeatureNames[static_cast<std::size_t>(f)]);
+        return names;
+    }
+
+private:
+    std::vector<BoxContextFeature> features_;
+    bool with_context_;
+    FeatureBatch joined_;
+};
+
 /// The MLP on (e_I, e_D, e_Re) ("mlp"), or on the errors followed by the box-context rows
 /// ("mlp+"): trained on the training part with the chosen preset (best epoch on the validation
 /// part), or, for "mlp" with --model, loaded from a weights file.
 class MlpMethod final : public EvalMethod {
 public:
-    MlpMethod(const MethodSettings& s, bool with_context) : settings_(s), with_context_(with_context) {}
+    MlpMethod(const MethodSettings& s, bool with_context)
+        : settings_(s), with_context_(with_context), input_(s, with_context) {}
     void fit(const EvalPart& train, const EvalPart& validation) override {
         if (!with_context_ && !settings_.mlp_model.empty()) {
             MlpModel model = load_mlp(settings_.mlp_model);
@@ -179,37 +205,28 @@ public:
         config.hidden = settings_.mlp_hidden;
         config.seed = settings_.seed + 1;
         const auto scaling = method_scaling(settings_, with_context_);
-        TrainingResult r;
-        if (with_context_) {
-            FeatureBatch t, v;
-            train.with_box_context(settings_.context_features, t);
-            validation.with_box_context(settings_.context_features, v);
-            r = train_mlp(t, train.labels, v, validation.labels, scaling, config);
-        } else {
-            r = train_mlp(train.errors, train.labels, validation.errors, validation.labels, scaling, config);
-        }
+        MethodInput train_input(settings_, with_context_), validation_input(settings_, with_context_);
+        TrainingResult r = train_mlp(train_input.of(train), train.labels, validation_input.of(validation),
+                                     validation.labels, scaling, config);
         best_epoch_ = r.best_epoch;
         best_val_loss_ = r.best_val_loss;
         epochs_ = config.epochs;
         classifier_.emplace(std::move(r.model));
     }
     void classify(const EvalPart& part, std::span<std::uint8_t> labels) override {
-        classifier_->classify(input(part), labels);
+        classifier_->classify(input_.of(part), labels);
     }
     bool score(const EvalPart& part, std::span<float> scores) override {
-        classifier_->dynamic_score(input(part), scores);
+        classifier_->dynamic_score(input_.of(part), scores);
         return true;
     }
     nlohmann::json params() const override {
-        nlohmann::json extras = nlohmann::json::array();
-        if (with_context_)
-            for (auto f : settings_.context_features) extras.push_back(kBoxContextFeatureNames[static_cast<std::size_t>(f)]);
         std::vector<std::size_t> shape;
         for (const auto& l : classifier_->model().layers) shape.push_back(l.inputs);
         shape.push_back(2);
         nlohmann::json j{{"shape", shape},
                          {"backend", std::string(to_string(classifier_->backend()))},
-                         {"context_features", extras}};
+                         {"context_features", input_.context_names()}};
         if (loaded_) {
             j["model"] = settings_.mlp_model;
         } else {
@@ -222,18 +239,12 @@ public:
     }
 
 private:
-    FeatureView input(const EvalPart& part) {
-        if (!with_context_) return part.errors;
-        part.with_box_context(settings_.context_features, joined_);
-        return joined_;
-    }
-
     MethodSettings settings_;
     bool with_context_;
+    MethodInput input_;
     bool loaded_ = false;
     std::size_t best_epoch_ = 0, epochs_ = 0;
     double best_val_loss_ = 0.0;
-    FeatureBatch joined_;
     std::optional<MlpClassifier> classifier_;
 };
 
@@ -242,31 +253,23 @@ private:
 /// (svm+) the chosen box-context rows follow the three errors, as mlp+ takes them.
 class SvmMethod final : public EvalMethod {
 public:
-    SvmMethod(const MethodSettings& s, bool with_context) : settings_(s), with_context_(with_context) {}
+    SvmMethod(const MethodSettings& s, bool with_context)
+        : settings_(s), with_context_(with_context), input_(s, with_context) {}
     void fit(const EvalPart& train, const EvalPart& validation) override {
         SvmGrid grid;
         grid.max_points = settings_.svm_grid_points;
-        const auto scaling = method_scaling(settings_, with_context_);
-        if (!with_context_) {
-            result_ = svm_.fit_grid_search(train.errors, train.labels, validation.errors, validation.labels, scaling, grid);
-            return;
-        }
-        FeatureBatch t, v;
-        train.with_box_context(settings_.context_features, t);
-        validation.with_box_context(settings_.context_features, v);
-        result_ = svm_.fit_grid_search(t, train.labels, v, validation.labels, scaling, grid);
+        MethodInput train_input(settings_, with_context_), validation_input(settings_, with_context_);
+        result_ = svm_.fit_grid_search(train_input.of(train), train.labels, validation_input.of(validation),
+                                       validation.labels, method_scaling(settings_, with_context_), grid);
     }
-    void classify(const EvalPart& part, std::span<std::uint8_t> labels) override { svm_.classify(input(part), labels); }
+    void classify(const EvalPart& part, std::span<std::uint8_t> labels) override { svm_.classify(input_.of(part), labels); }
     bool score(const EvalPart& part, std::span<float> scores) override {
-        svm_.dynamic_score(input(part), scores);
+        svm_.dynamic_score(input_.of(part), scores);
         return true;
     }
     nlohmann::json params() const override {
-        nlohmann::json extras = nlohmann::json::array();
-        if (with_context_)
-            for (auto f : settings_.context_features) extras.push_back(kBoxContextFeatureNames[static_cast<std::size_t>(f)]);
         return {{"C", svm_.c()},
-                {"context_features", extras},
+                {"context_features", input_.context_names()},
                 {"gamma", svm_.gamma()},
                 {"gamma_choice", result_.gamma_scale ? "scale" : "value"},
                 {"validation_accuracy", result_.validation_accuracy},
@@ -275,15 +278,9 @@ public:
     }
 
 private:
-    FeatureView input(const EvalPart& part) {
-        if (!with_context_) return part.errors;
-        part.with_box_context(settings_.context_features, joined_);
-        return joined_;
-    }
-
     MethodSettings settings_;
     bool with_context_;
-    FeatureBatch joined_;
+    MethodInput input_;
     Svm svm_;
     SvmGridResult result_;
 };
