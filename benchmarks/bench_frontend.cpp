@@ -3,6 +3,7 @@
 // Each benchmark reports the manual time of its stage (mean per frame) and a median_ms counter
 // (median over every processed frame).
 
+#include <mlpslam/kitti/raw.hpp>
 #include <mlpslam/opencv/stereo_orb_frontend.hpp>
 
 #include <benchmark/benchmark.h>
@@ -28,31 +29,16 @@ struct Drive {
     std::string error;  // non-empty when the data could not be loaded
 };
 
-std::optional<Eigen::Matrix<double, 3, 4>> read_projection(const fs::path& file, const std::string& name) {
-    std::ifstream in(file);
-    std::string line;
-    while (std::getline(in, line)) {
-        if (line.rfind(name + ":", 0) != 0) continue;
-        std::istringstream s(line.substr(name.size() + 1));
-        Eigen::Matrix<double, 3, 4> p;
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 4; ++c)
-                if (!(s >> p(r, c))) return std::nullopt;
-        return p;
-    }
-    return std::nullopt;
-}
 
 const Drive& drive() {
     static const Drive d = [] {
         Drive out;
         const fs::path date = fs::path(MLPSLAM_SHARED_DATA_DIR) / "kitti_raw" / "2011_09_26";
         const fs::path dir = date / "2011_09_26_drive_0001_sync";
-        const fs::path calib = date / "calib_cam_to_cam.txt";
-        const auto p0 = read_projection(calib, "P_rect_00");
-        const auto p1 = read_projection(calib, "P_rect_01");
-        if (!p0 || !p1) {
-            out.error = "cannot read P_rect_00/P_rect_01 from " + calib.string();
+        try {
+            out.camera = mlpslam::kitti::read_raw_calibration(date).camera;
+        } catch (const mlpslam::Error& e) {
+            out.error = e.what();
             return out;
         }
         for (int i = 0; i < kFrames; ++i) {
@@ -66,7 +52,6 @@ const Drive& drive() {
                 return out;
             }
         }
-        out.camera = mlpslam::StereoCamera::from_projection_matrices(*p0, *p1, out.left[0].cols, out.left[0].rows);
         return out;
     }();
     return d;

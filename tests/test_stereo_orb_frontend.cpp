@@ -3,6 +3,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <mlpslam/kitti/raw.hpp>
 #include <mlpslam/opencv/stereo_orb_frontend.hpp>
 #include <mlpslam/random.hpp>
 #include <mlpslam/trajectory.hpp>
@@ -274,26 +275,6 @@ TEST_CASE("frontend rejects bad input", "[frontend]") {
     CHECK(m.empty());
 }
 
-namespace {
-
-/// Reads one "NAME: 12 numbers" line of KITTI's calib_cam_to_cam.txt as a 3x4 matrix.
-Eigen::Matrix<double, 3, 4> read_projection(const std::filesystem::path& file, const std::string& name) {
-    std::ifstream in(file);
-    REQUIRE(in.good());
-    std::string line;
-    while (std::getline(in, line)) {
-        if (line.rfind(name + ":", 0) != 0) continue;
-        std::istringstream s(line.substr(name.size() + 1));
-        Eigen::Matrix<double, 3, 4> p;
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 4; ++c) REQUIRE(static_cast<bool>(s >> p(r, c)));
-        return p;
-    }
-    FAIL(file.string() << " has no " << name);
-    return {};
-}
-
-}  // namespace
 
 TEST_CASE("frontend on the first frame of the shared KITTI raw drive", "[frontend][kitti]") {
     const std::filesystem::path date = std::filesystem::path(MLPSLAM_SHARED_DATA_DIR) / "kitti_raw" / "2011_09_26";
@@ -307,8 +288,7 @@ TEST_CASE("frontend on the first frame of the shared KITTI raw drive", "[fronten
     const cv::Mat right = cv::imread(right_path.string(), cv::IMREAD_GRAYSCALE);
     REQUIRE_FALSE(left.empty());
     REQUIRE_FALSE(right.empty());
-    const auto cam = mlpslam::StereoCamera::from_projection_matrices(read_projection(calib, "P_rect_00"),
-                                                                     read_projection(calib, "P_rect_01"), left.cols, left.rows);
+    const mlpslam::StereoCamera cam = mlpslam::kitti::read_raw_calibration(date).camera;
     CHECK(cam.baseline_m == Approx(0.537).margin(0.01));
     StereoOrbFrontend frontend(cam);
     const StereoFrame f = frontend.process(left, right);
