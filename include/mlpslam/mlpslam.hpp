@@ -16,6 +16,7 @@
 #include <mlpslam/frame.hpp>
 #include <mlpslam/geometry.hpp>
 #include <mlpslam/image.hpp>
+#include <mlpslam/limits.hpp>
 #include <mlpslam/metrics.hpp>
 #include <mlpslam/mlp.hpp>
 #include <mlpslam/mlp_io.hpp>

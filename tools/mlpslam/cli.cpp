@@ -4,6 +4,8 @@
 #include <mlpslam/version.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -20,6 +22,35 @@ std::map<std::string, AddCommand>& registry() {
 }  // namespace
 
 Register::Register(std::string name, AddCommand add) { registry().emplace(std::move(name), std::move(add)); }
+
+namespace {
+CLI::Validator number_check(std::string name, bool (*ok)(double), std::string expected) {
+    return CLI::Validator(
+        [ok, expected](std::string& text) -> std::string {
+            double v = 0;
+            std::size_t used = 0;
+            try {
+                v = std::stod(text, &used);
+            } catch (const std::exception&) {
+                return "'" + text + "' is not a number";
+            }
+            if (used != text.size()) return "'" + text + "' is not a number";
+            if (!std::isfinite(v) || !ok(v)) return "'" + text + "' is not " + expected;
+            return {};
+        },
+        expected, std::move(name));
+}
+}  // namespace
+
+CLI::Validator finite_number() {
+    return number_check("FINITE", [](double) { return true; }, "a finite number");
+}
+CLI::Validator finite_positive() {
+    return number_check("POSITIVE", [](double v) { return v > 0; }, "a finite number > 0");
+}
+CLI::Validator finite_non_negative() {
+    return number_check("NON-NEGATIVE", [](double v) { return v >= 0; }, "a finite number >= 0");
+}
 
 void print_json(Context& context, const nlohmann::json& j) { context.out << j.dump() << '\n'; }
 

@@ -39,6 +39,12 @@ struct Register {
 /// subcommand. Never throws: errors are printed on `err` with the exit status.
 int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err, bool interactive = false);
 
+/// CLI11 checks for numeric options that also refuse NaN and infinities (CLI11's PositiveNumber
+/// and NonNegativeNumber let "nan" through).
+[[nodiscard]] CLI::Validator finite_number();
+[[nodiscard]] CLI::Validator finite_positive();
+[[nodiscard]] CLI::Validator finite_non_negative();
+
 /// Writes `j` as one line of JSON on the context's output.
 void print_json(Context& context, const nlohmann::json& j);
 
