@@ -9,6 +9,7 @@
 #include <mlpslam/image.hpp>
 #include <mlpslam/types.hpp>
 
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -23,6 +24,9 @@ struct FrameData {
     GrayImageView previous_left;
     GrayImageView current_left;
     RigidMotion motion_prior;  ///< T_{t<-t-1} guess (constant velocity, IMU, or identity)
+    /// Ground truth, for diagnosis only (FilterMode::Oracle): entry b is non-zero when the object
+    /// of boxes[b] truly moves. Empty when unknown.
+    std::span<const std::uint8_t> box_is_moving;
 
     // ---- results, one entry per correspondence ----
     std::vector<PointLabel> labels;

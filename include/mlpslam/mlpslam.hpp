@@ -21,7 +21,9 @@
 #include <mlpslam/mlp.hpp>
 #include <mlpslam/mlp_io.hpp>
 #include <mlpslam/normalization.hpp>
+#include <mlpslam/pipeline.hpp>
 #include <mlpslam/random.hpp>
+#include <mlpslam/statistics.hpp>
 #include <mlpslam/trainer.hpp>
 #include <mlpslam/trajectory.hpp>
 #include <mlpslam/types.hpp>

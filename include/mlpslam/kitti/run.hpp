@@ -1,0 +1,146 @@
+#pragma once
+/// @file kitti/run.hpp
+/// Runs a visual odometry (opencv::StereoVo, or anything with the same track()) over a
+/// StereoSequence: every frame's stage timings and counts, the failed frames with their reason,
+/// the trajectory, and, for a raw drive with tracklets, the live labels scored against the
+/// 3-D-box rule. What `mlpslam run` prints comes from here. Part of mlpslam::opencv.
+
+#include <mlpslam/geometry.hpp>
+#include <mlpslam/kitti/live_score.hpp>
+#include <mlpslam/kitti/sequence.hpp>
+#include <mlpslam/statistics.hpp>
+
+#include <array>
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace mlpslam::kitti {
+
+/// The modules whose time a run reports, in Table 3's order.
+enum class RunModule : std::uint8_t {
+    Extraction,
+    StereoMatching,
+    TemporalMatching,
+    DepthFilter,
+    CoarsePose,
+    ErrorFeatures,
+    BoxContext,
+    Classifier,
+    FinePose,
+    FilterOverhead,  ///< depth filter + error features + box context + classifier + fine pose
+    Total,           ///< everything the frame cost, image decoding excluded
+};
+inline constexpr std::size_t kRunModuleCount = 11;
+inline constexpr std::array<std::string_view, kRunModuleCount> kRunModuleNames{
+    "extraction",  "stereo_matching", "temporal_matching", "depth_filter", "coarse_pose",     "error_features",
+    "box_context", "classifier",      "fine_pose",         "filter_overhead", "total"};
+
+/// One frame of a run.
+struct RunFrame {
+    std::size_t index = 0;
+    bool tracked = false;
+    bool descriptor_fallback = false;
+    std::size_t matches = 0;
+    std::size_t coarse_inliers = 0;
+    std::size_t fine_inliers = 0;
+    std::size_t candidates = 0;
+    std::size_t dynamic = 0;
+    std::array<double, kRunModuleCount> ms{};  ///< by RunModule
+};
+
+/// A frame whose pose failed (the run went on from the motion model).
+struct RunFailure {
+    std::size_t frame = 0;
+    std::string reason;
+};
+
+/// Median and 90th percentile of one module's time per frame, milliseconds.
+struct ModuleTime {
+    double median_ms = 0;
+    double p90_ms = 0;
+};
+
+/// The result of run_sequence.
+struct SequenceRun {
+    std::vector<RigidMotion> poses;  ///< T_{world<-camera} per frame, first identity
+    std::vector<RunFrame> frames;    ///< every frame (frame 0 included: extraction only)
+    std::vector<RunFailure> failures;
+    std::optional<LiveScore> score;  ///< raw drives with tracklets only
+
+    /// Median and 90th percentile of each module over the frames after the first (frame 0 only
+    /// extracts features).
+    [[nodiscard]] std::array<ModuleTime, kRunModuleCount> module_times() const {
+        std::array<ModuleTime, kRunModuleCount> out{};
+        std::vector<double> v;
+        for (std::size_t m = 0; m < kRunModuleCount; ++m) {
+            v.clear();
+            for (std::size_t f = 1; f < frames.size(); ++f) v.push_back(frames[f].ms[m]);
+            if (v.empty()) continue;
+            out[m].median_ms = median_in_place(std::span<double>(v));
+            out[m].p90_ms = quantile_in_place(std::span<double>(v), 0.9);
+        }
+        return out;
+    }
+};
+
+/// Settings of run_sequence.
+struct RunOptions {
+    bool score_labels = true;  ///< score live labels when the sequence has 3-D objects
+    /// Called after each frame with (frames done, frames in all).
+    std::function<void(std::size_t, std::size_t)> progress;
+};
+
+/// Tracks every frame of `sequence` with `vo` (a fresh opencv::StereoVo).
+/// @throws DataError from the image readers; InvalidArgument from the VO.
+template <class Vo>
+[[nodiscard]] SequenceRun run_sequence(const StereoSequence& sequence, Vo& vo, const RunOptions& options = {}) {
+    SequenceRun run;
+    if (options.score_labels && sequence.objects && sequence.has_ground_truth()) run.score.emplace();
+    static const std::vector<ObjectBox> no_boxes;
+    static const std::vector<std::uint8_t> no_flags;
+    for (std::size_t t = 0; t < sequence.size(); ++t) {
+        const StereoImages images = sequence.load_images(t);
+        const auto& boxes = sequence.has_boxes() ? sequence.boxes[t] : no_boxes;
+        const auto& moving = sequence.has_boxes() ? sequence.box_is_moving[t] : no_flags;
+        const auto& r = vo.track(images.left, images.right, boxes, moving);
+        RunFrame f;
+        f.index = t;
+        f.tracked = r.tracked;
+        f.descriptor_fallback = r.descriptor_fallback;
+        f.matches = r.matches;
+        f.coarse_inliers = r.report.coarse.inliers;
+        f.fine_inliers = r.report.fine.inliers;
+        f.candidates = r.report.candidates;
+        f.dynamic = r.report.dynamic;
+        const auto& s = r.report.timings;
+        auto set = [&](RunModule m, double v) { f.ms[static_cast<std::size_t>(m)] = v; };
+        set(RunModule::Extraction, r.frontend.extraction_ms);
+        set(RunModule::StereoMatching, r.frontend.stereo_ms);
+        set(RunModule::TemporalMatching, r.frontend.temporal_ms);
+        set(RunModule::DepthFilter, s.depth_filter_ms);
+        set(RunModule::CoarsePose, s.coarse_pose_ms);
+        set(RunModule::ErrorFeatures, s.error_features_ms);
+        set(RunModule::BoxContext, s.box_context_ms);
+        set(RunModule::Classifier, s.classifier_ms);
+        set(RunModule::FinePose, s.fine_pose_ms);
+        set(RunModule::FilterOverhead, s.filter_overhead_ms());
+        set(RunModule::Total, r.frontend.extraction_ms + r.frontend.stereo_ms + r.frontend.temporal_ms + s.total_ms);
+        run.frames.push_back(f);
+        if (!r.tracked) run.failures.push_back({t, std::string(r.failure)});
+        if (run.score && t > 0) {
+            const RigidMotion motion = sequence.ground_truth[t].inverse() * sequence.ground_truth[t - 1];
+            run.score->add(sequence.camera, motion, sequence.objects->by_frame[t - 1], sequence.objects->by_frame[t],
+                           vo.correspondences(), vo.frame().labels);
+        }
+        if (options.progress) options.progress(t + 1, sequence.size());
+    }
+    run.poses = vo.poses();
+    return run;
+}
+
+}  // namespace mlpslam::kitti

@@ -1,0 +1,162 @@
+#pragma once
+/// @file opencv/stereo_vo.hpp
+/// StereoVo: a frame-to-frame stereo visual odometry on the example frontend with a
+/// FilterPipeline in the loop. Each frame is matched to the previous one by projection with the
+/// constant-velocity motion model (descriptor matching as the fallback), the pipeline labels the
+/// points and solves the pose, and the camera pose is chained. Part of mlpslam::opencv.
+
+#include <mlpslam/frame.hpp>
+#include <mlpslam/geometry.hpp>
+#include <mlpslam/opencv/image.hpp>
+#include <mlpslam/opencv/stereo_orb_frontend.hpp>
+#include <mlpslam/pipeline.hpp>
+
+#include <opencv2/core.hpp>
+
+#include <cstddef>
+#include <span>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace mlpslam::opencv {
+
+/// Settings of StereoVo.
+struct StereoVoConfig {
+    OrbFrontendConfig frontend;  ///< extraction and matching
+    /// Fewer matches by projection than this, or a failed pose after them, and the frame is
+    /// matched again by descriptor (ORB-SLAM2 falls back from the motion model to the reference
+    /// keyframe in the same situation).
+    std::size_t min_projection_matches = 100;
+};
+
+/// What StereoVo did with one frame.
+struct StereoVoFrame {
+    std::size_t index = 0;            ///< frame number from 0
+    bool tracked = false;             ///< the pipeline's fine pose succeeded (frame 0: true)
+    bool descriptor_fallback = false; ///< matched by descriptor (no or a failed projection match)
+    std::size_t matches = 0;          ///< correspondences handed to the pipeline
+    /// Why the pose failed (empty when tracked); the pose then comes from the motion model.
+    std::string_view failure;
+    FrontendTimings frontend;         ///< extraction, stereo matching, temporal matching (all attempts)
+    FrameReport report;               ///< the pipeline's report (default for frame 0)
+};
+
+/// Frame-to-frame stereo VO. `Pipeline` is a FilterPipeline (or anything with the same
+/// process(FrameData&) -> const FrameReport&). Poses are T_{world<-camera}, world = the first
+/// camera.
+template <class Pipeline>
+class StereoVo {
+public:
+    /// @throws InvalidArgument when the camera or the frontend settings cannot be used.
+    StereoVo(StereoCamera camera, StereoVoConfig config, Pipeline pipeline)
+        : camera_(camera), config_(config), frontend_(camera, config.frontend), pipeline_(std::move(pipeline)) {}
+
+    /// Tracks the next stereo pair (8-bit grey or BGR, same size); `boxes` are the detections in
+    /// its left image, `box_is_moving` their ground-truth moving flags (Oracle mode only; may be
+    /// empty otherwise). The images are copied: the caller may reuse its buffers.
+    /// @throws InvalidArgument from the frontend for empty or mismatched images, and from the
+    /// pipeline for Oracle without flags.
+    const StereoVoFrame& track(const cv::Mat& left, const cv::Mat& right, std::span<const ObjectBox> boxes,
+                               std::span<const std::uint8_t> box_is_moving = {}) {
+        result_ = StereoVoFrame{};
+        result_.index = poses_.size();
+        StereoFrame current = frontend_.process(left, right);
+        result_.frontend = frontend_.last_timings();
+        to_gray(left, current_left_);
+        if (poses_.empty()) {
+            poses_.push_back(RigidMotion::identity());
+            result_.tracked = true;
+        } else {
+            const bool by_projection = match(current, false);
+            const FrameReport* report = &run_pipeline(boxes, box_is_moving);
+            if (by_projection && !report->fine.ok) {
+                match(current, true);
+                report = &run_pipeline(boxes, box_is_moving);
+            }
+            result_.report = *report;
+            result_.tracked = report->fine.ok;
+            if (!result_.tracked) result_.failure = failure_reason(report->fine);
+            // A failed frame goes on from the motion model; the runner reports it.
+            const RigidMotion current_from_previous = result_.tracked ? frame_.fine_motion : velocity_;
+            velocity_ = current_from_previous;
+            poses_.push_back(poses_.back() * current_from_previous.inverse());
+        }
+        previous_ = std::move(current);
+        std::swap(previous_left_, current_left_);
+        return result_;
+    }
+
+    /// T_{world<-camera} of every frame tracked so far.
+    [[nodiscard]] const std::vector<RigidMotion>& poses() const noexcept { return poses_; }
+    /// The last frame handed to the pipeline (its labels, errors and motions), valid until the
+    /// next track().
+    [[nodiscard]] const FrameData& frame() const noexcept { return frame_; }
+    /// The last frame's correspondences.
+    [[nodiscard]] const std::vector<Correspondence>& correspondences() const noexcept { return matches_; }
+    /// The last frame's result.
+    [[nodiscard]] const StereoVoFrame& last() const noexcept { return result_; }
+    [[nodiscard]] Pipeline& pipeline() noexcept { return pipeline_; }
+    [[nodiscard]] const StereoCamera& camera() const noexcept { return camera_; }
+
+private:
+    static void to_gray(const cv::Mat& image, cv::Mat& out) {
+        if (image.type() == CV_8UC1)
+            image.copyTo(out);
+        else
+            cv::cvtColor(image, out, cv::COLOR_BGR2GRAY);
+    }
+
+    template <class Estimate>
+    static std::string_view failure_reason(const Estimate& e) {
+        if constexpr (requires { e.reason; }) {
+            return std::string_view(e.reason).empty() ? std::string_view("pose solver failed") : std::string_view(e.reason);
+        } else {
+            return "pose solver failed";
+        }
+    }
+
+    // Matches previous_ to `current`: by projection with the motion model unless `by_descriptor`
+    // or too few matches. Returns true when the projection matches were kept.
+    bool match(const StereoFrame& current, bool by_descriptor) {
+        double temporal_ms = 0;
+        if (!by_descriptor) {
+            frontend_.match(previous_, current, &velocity_, matches_);
+            temporal_ms += frontend_.last_timings().temporal_ms;
+        }
+        const bool keep = !by_descriptor && matches_.size() >= config_.min_projection_matches;
+        if (!keep) {
+            frontend_.match(previous_, current, nullptr, matches_);
+            temporal_ms += frontend_.last_timings().temporal_ms;
+            result_.descriptor_fallback = true;
+        }
+        result_.frontend.temporal_ms += temporal_ms;
+        result_.matches = matches_.size();
+        return keep;
+    }
+
+    const FrameReport& run_pipeline(std::span<const ObjectBox> boxes, std::span<const std::uint8_t> box_is_moving) {
+        frame_.camera = camera_;
+        frame_.correspondences = matches_;
+        frame_.boxes = boxes;
+        frame_.box_is_moving = box_is_moving;
+        frame_.previous_left = gray_view(previous_left_);
+        frame_.current_left = gray_view(current_left_);
+        frame_.motion_prior = velocity_;
+        return pipeline_.process(frame_);
+    }
+
+    StereoCamera camera_;
+    StereoVoConfig config_;
+    StereoOrbFrontend frontend_;
+    Pipeline pipeline_;
+    StereoFrame previous_;
+    cv::Mat previous_left_, current_left_;
+    std::vector<Correspondence> matches_;
+    FrameData frame_;
+    RigidMotion velocity_ = RigidMotion::identity();
+    std::vector<RigidMotion> poses_;
+    StereoVoFrame result_;
+};
+
+}  // namespace mlpslam::opencv

@@ -1,0 +1,303 @@
+// FilterPipeline: which points each mode hands to each pose, the labels it writes, the errors it
+// computes with the coarse pose, its refusals, and no allocation per frame after warm-up. The
+// solver here records its inputs (the pose solver itself is tested in test_pose.cpp; the
+// pipeline with the real solver in test_pipeline_solver.cpp).
+
+#include "alloc_counter.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <mlpslam/baselines.hpp>
+#include <mlpslam/concepts.hpp>
+#include <mlpslam/pipeline.hpp>
+#include <mlpslam/random.hpp>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+using namespace mlpslam;
+
+namespace {
+
+/// Records the `use` mask of each solve (into buffers reserved up front) and returns the motion
+/// it was built with.
+struct RecordingSolver {
+    RigidMotion answer;
+    std::vector<std::vector<std::uint8_t>> masks;
+    std::vector<RigidMotion> initials;
+    std::size_t calls = 0;
+
+    RecordingSolver() {
+        masks.resize(4);
+        for (auto& m : masks) m.reserve(4096);
+        initials.resize(4);
+    }
+    PoseEstimate solve(const StereoCamera&, std::span<const Correspondence> points, std::span<const std::uint8_t> use,
+                       const RigidMotion& initial) {
+        auto& m = masks[calls % masks.size()];
+        m.assign(use.begin(), use.end());
+        initials[calls % initials.size()] = initial;
+        ++calls;
+        PoseEstimate e;
+        std::size_t used = 0;
+        for (auto u : use) used += u != 0;
+        e.ok = used >= 3 && points.size() == use.size();
+        e.motion = e.ok ? answer : initial;
+        e.inliers = used;
+        return e;
+    }
+};
+static_assert(PoseSolver<RecordingSolver>);
+
+StereoCamera kitti_camera() {
+    StereoCamera c;
+    c.fx = c.fy = 718.856;
+    c.cx = 607.19;
+    c.cy = 185.22;
+    c.baseline_m = 0.54;
+    c.width_px = 1241;
+    c.height_px = 376;
+    return c;
+}
+
+enum class Kind { World, MovingObject, BoxBackground, ParkedObject };
+
+/// A frame of a street: world points everywhere, a moving car (box 0) 12 m ahead with the
+/// facade 40 m behind it seen through its box, a parked car (box 1) 9 m ahead on the right.
+struct Scene {
+    StereoCamera camera = kitti_camera();
+    RigidMotion motion;  // T_{t<-t-1}, the ego motion
+    std::vector<Correspondence> points;
+    std::vector<Kind> kind;
+    std::vector<ObjectBox> boxes;
+    std::vector<std::uint8_t> moving{1, 0};
+
+    explicit Scene(std::uint64_t seed) {
+        motion.rotation = Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitY()).toRotationMatrix();
+        motion.translation = Eigen::Vector3d(0.02, 0.0, -1.0);
+        Rng rng(seed);
+        auto add = [&](double u, double v, double z, Kind k) {
+            const Eigen::Vector3d x1 = camera.back_project(u, v, z);
+            Eigen::Vector3d x2 = motion * x1;
+            if (k == Kind::MovingObject) x2 += Eigen::Vector3d(0.5, 0.0, 0.3);  // the car crosses at 5 m/s
+            const Eigen::Vector2d q = camera.project(x2);
+            Correspondence c;
+            c.u1 = static_cast<float>(u), c.v1 = static_cast<float>(v), c.depth1_m = static_cast<float>(z);
+            c.u2 = static_cast<float>(q.x()), c.v2 = static_cast<float>(q.y());
+            c.right_u2 = static_cast<float>(q.x() - camera.bf() / x2.z());
+            c.octave = 0;
+            points.push_back(c);
+            kind.push_back(k);
+        };
+        for (int i = 0; i < 40; ++i) add(rng.uniform(480.0, 620.0), rng.uniform(170.0, 230.0), 12.0, Kind::MovingObject);
+        for (int i = 0; i < 30; ++i) add(rng.uniform(930.0, 1070.0), rng.uniform(190.0, 260.0), 9.0, Kind::ParkedObject);
+        // (one depth per object: DepthFilter marks none of their points as background)
+        // the boxes: the current-frame extent of each object's points, 3 px larger
+        auto extent = [&](Kind a) {
+            BoundingBox b{1e9f, 1e9f, -1e9f, -1e9f};
+            for (std::size_t i = 0; i < points.size(); ++i)
+                if (kind[i] == a) {
+                    b.x_min = std::min(b.x_min, points[i].u2 - 3.0f), b.x_max = std::max(b.x_max, points[i].u2 + 3.0f);
+                    b.y_min = std::min(b.y_min, points[i].v2 - 3.0f), b.y_max = std::max(b.y_max, points[i].v2 + 3.0f);
+                }
+            return b;
+        };
+        boxes.push_back({ObjectClass::Car, 1, 1.0f, extent(Kind::MovingObject)});
+        boxes.push_back({ObjectClass::Car, 2, 1.0f, extent(Kind::ParkedObject)});
+        // the facade seen through the moving car's box
+        const BoundingBox& b0 = boxes[0].box;
+        while (count(Kind::BoxBackground) < 8) {
+            add(rng.uniform(b0.x_min, b0.x_max), rng.uniform(b0.y_min, b0.y_max), rng.uniform(39.0, 41.0), Kind::BoxBackground);
+            if (!b0.contains(points.back().u2, points.back().v2)) points.pop_back(), kind.pop_back();
+        }
+        while (count(Kind::World) < 250) {
+            add(rng.uniform(20.0, 1220.0), rng.uniform(20.0, 360.0), rng.uniform(5.0, 60.0), Kind::World);
+            const auto& c = points.back();
+            if (boxes[0].box.contains(c.u2, c.v2) || boxes[1].box.contains(c.u2, c.v2)) points.pop_back(), kind.pop_back();
+        }
+    }
+
+    FrameData frame() const {
+        FrameData f;
+        f.camera = camera;
+        f.correspondences = points;
+        f.boxes = boxes;
+        f.box_is_moving = moving;
+        f.motion_prior = motion;
+        return f;
+    }
+    std::size_t count(Kind k) const { return static_cast<std::size_t>(std::count(kind.begin(), kind.end(), k)); }
+};
+
+template <class Pipeline>
+std::size_t used(const Pipeline& p, std::size_t call, const Scene& s, Kind k) {
+    const auto& mask = const_cast<Pipeline&>(p).solver().masks[call];
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < mask.size(); ++i) n += mask[i] != 0 && s.kind[i] == k;
+    return n;
+}
+
+}  // namespace
+
+TEST_CASE("FilterPipeline modes hand each pose the points the mode defines", "[pipeline]") {
+    const Scene s(7);
+    REQUIRE(s.count(Kind::World) > 100);
+    RecordingSolver solver;
+    solver.answer = s.motion;
+    PipelineConfig config;
+
+    SECTION("none: one pose from every point") {
+        config.mode = FilterMode::None;
+        FilterPipeline p(config, NoClassifier{}, solver);
+        FrameData f = s.frame();
+        const FrameReport& r = p.process(f);
+        CHECK(p.solver().calls == 1);
+        CHECK(r.fine_points == s.points.size());
+        CHECK(r.fine.ok);
+        CHECK(r.timings.depth_filter_ms == 0.0);
+        for (auto l : f.labels) CHECK(l == PointLabel::Outside);
+    }
+    SECTION("oracle: the truly moving box's points are dropped, the parked car's kept") {
+        config.mode = FilterMode::Oracle;
+        FilterPipeline p(config, NoClassifier{}, solver);
+        FrameData f = s.frame();
+        p.process(f);
+        CHECK(used(p, 0, s, Kind::MovingObject) == 0);
+        CHECK(used(p, 0, s, Kind::BoxBackground) == 0);  // seen through the moving box
+        CHECK(used(p, 0, s, Kind::ParkedObject) == s.count(Kind::ParkedObject));
+        CHECK(used(p, 0, s, Kind::World) == s.count(Kind::World));
+    }
+    SECTION("boxdrop: every point in a potentially dynamic box is dropped") {
+        config.mode = FilterMode::BoxDrop;
+        FilterPipeline p(config, NoClassifier{}, solver);
+        FrameData f = s.frame();
+        const FrameReport& r = p.process(f);
+        CHECK(used(p, 0, s, Kind::ParkedObject) == 0);
+        CHECK(used(p, 0, s, Kind::MovingObject) == 0);
+        CHECK(r.fine_points == s.count(Kind::World));
+        CHECK(r.dynamic == s.points.size() - s.count(Kind::World));
+    }
+    SECTION("boxes: DepthFilter background is kept, every other in-box point dropped") {
+        config.mode = FilterMode::Boxes;
+        FilterPipeline p(config, NoClassifier{}, solver);
+        FrameData f = s.frame();
+        p.process(f);
+        CHECK(used(p, 0, s, Kind::BoxBackground) == s.count(Kind::BoxBackground));
+        CHECK(used(p, 0, s, Kind::MovingObject) == 0);
+        CHECK(used(p, 0, s, Kind::ParkedObject) == 0);
+        CHECK(used(p, 0, s, Kind::World) == s.count(Kind::World));
+    }
+    SECTION("full: coarse from outside + background, the classifier keeps the parked car and drops the mover") {
+        config.mode = FilterMode::Full;
+        FilterPipeline p(config, PointSlotLike(error_scaling(FeatureScaling::Raw), 4.0), solver);
+        FrameData f = s.frame();
+        const FrameReport& r = p.process(f);
+        REQUIRE(p.solver().calls == 2);
+        CHECK(used(p, 0, s, Kind::MovingObject) == 0);
+        CHECK(used(p, 0, s, Kind::ParkedObject) == 0);
+        CHECK(used(p, 0, s, Kind::BoxBackground) == s.count(Kind::BoxBackground));
+        CHECK(used(p, 1, s, Kind::MovingObject) == 0);
+        CHECK(used(p, 1, s, Kind::ParkedObject) == s.count(Kind::ParkedObject));
+        CHECK(r.candidates == s.count(Kind::MovingObject) + s.count(Kind::ParkedObject));
+        CHECK(r.dynamic == s.count(Kind::MovingObject));
+        // the fine pose starts at the coarse one; errors were computed with it
+        CHECK(p.solver().initials[1].translation.isApprox(s.motion.translation));
+        for (std::size_t i = 0; i < s.points.size(); ++i) {
+            if (s.kind[i] == Kind::MovingObject) CHECK(f.errors[i].reprojection_px2 > 4.0f);
+            if (s.kind[i] == Kind::ParkedObject) CHECK(f.errors[i].reprojection_px2 < 1e-3f);
+        }
+    }
+    SECTION("mlp: no boxes; the classifier judges every point") {
+        config.mode = FilterMode::ClassifierOnly;
+        FilterPipeline p(config, PointSlotLike(error_scaling(FeatureScaling::Raw), 4.0), solver);
+        FrameData f = s.frame();
+        const FrameReport& r = p.process(f);
+        CHECK(r.coarse_points == s.points.size());
+        CHECK(r.candidates == s.points.size());
+        CHECK(used(p, 1, s, Kind::MovingObject) == 0);
+        CHECK(used(p, 1, s, Kind::World) == s.count(Kind::World));
+        CHECK(r.timings.depth_filter_ms == 0.0);
+    }
+}
+
+TEST_CASE("FilterPipeline uses the motion prior when the coarse pose fails, and says so", "[pipeline]") {
+    const Scene s(3);
+    // two points outside the boxes and the mover's points, all at one depth (no DepthFilter
+    // background): the coarse pose has too few points
+    std::vector<Correspondence> points;
+    std::size_t world = 0;
+    for (std::size_t i = 0; i < s.points.size(); ++i) {
+        if (s.kind[i] == Kind::MovingObject) {
+            points.push_back(s.points[i]);
+            points.back().depth1_m = 12.0f;
+        }
+        if (s.kind[i] == Kind::World && world < 2) points.push_back(s.points[i]), ++world;
+    }
+    std::size_t outside = 0;
+    for (const auto& c : points) outside += !s.boxes[0].box.contains(c.u2, c.v2) && !s.boxes[1].box.contains(c.u2, c.v2);
+    REQUIRE(outside < 3);
+    PipelineConfig config;
+    config.mode = FilterMode::Full;
+    RecordingSolver solver;
+    solver.answer = s.motion;
+    FilterPipeline p(config, PointSlotLike(error_scaling(FeatureScaling::Raw), 4.0), solver);
+    FrameData f = s.frame();
+    RigidMotion prior;
+    prior.translation = Eigen::Vector3d(0, 0, -0.9);
+    f.motion_prior = prior;
+    f.correspondences = points;
+    const FrameReport& r = p.process(f);
+    CHECK_FALSE(r.coarse.ok);
+    CHECK(r.errors_from_prior);
+    CHECK(f.coarse_motion.translation.isApprox(prior.translation));
+    CHECK(p.solver().initials[1].translation.isApprox(prior.translation));
+}
+
+TEST_CASE("FilterPipeline refuses what it cannot do", "[pipeline]") {
+    PipelineConfig config;
+    config.mode = FilterMode::Full;
+    CHECK_THROWS_AS(FilterPipeline(config, NoClassifier{}, RecordingSolver{}), InvalidArgument);
+    config.mode = FilterMode::Oracle;
+    FilterPipeline p(config, NoClassifier{}, RecordingSolver{});
+    const Scene s(1);
+    FrameData f = s.frame();
+    f.box_is_moving = {};
+    CHECK_THROWS_AS(p.process(f), InvalidArgument);
+    // an empty frame is a reported failure, not a crash
+    FrameData empty;
+    empty.camera = s.camera;
+    config.mode = FilterMode::Full;
+    FilterPipeline q(config, PointSlotLike{}, RecordingSolver{});
+    const FrameReport& r = q.process(empty);
+    CHECK_FALSE(r.fine.ok);
+    CHECK(r.points == 0);
+}
+
+TEST_CASE("FilterPipeline allocates nothing per frame after warm-up", "[pipeline]") {
+    const Scene s(11);
+    PipelineConfig config;
+    config.mode = FilterMode::Full;
+    RecordingSolver solver;
+    solver.answer = s.motion;
+    FilterPipeline p(config, PointSlotLike(error_scaling(FeatureScaling::Raw), 4.0), solver);
+    FrameData f = s.frame();
+    p.process(f);
+    p.process(f);
+    mlpslam::test::CountAllocations count;
+    for (int k = 0; k < 5; ++k) p.process(f);
+    CHECK(count.count() == 0);
+}
+
+TEST_CASE("Filter modes parse and print by their command-line names", "[pipeline]") {
+    for (auto name : kFilterModeNames) {
+        const auto m = parse_filter_mode(name);
+        REQUIRE(m);
+        CHECK(to_string(*m) == name);
+    }
+    CHECK_FALSE(parse_filter_mode("dynaslam"));
+    CHECK(uses_classifier(FilterMode::Full));
+    CHECK_FALSE(uses_boxes(FilterMode::ClassifierOnly));
+}
