@@ -5,6 +5,7 @@
 /// the trajectory, and, for a raw drive with tracklets, the live labels scored against the
 /// 3-D-box rule. What `mlpslam run` prints comes from here. Part of mlpslam::opencv.
 
+#include <mlpslam/frame.hpp>
 #include <mlpslam/geometry.hpp>
 #include <mlpslam/kitti/live_score.hpp>
 #include <mlpslam/kitti/sequence.hpp>
@@ -93,6 +94,9 @@ struct RunOptions {
     bool score_labels = true;  ///< score live labels when the sequence has 3-D objects
     /// Called after each frame with (frames done, frames in all).
     std::function<void(std::size_t, std::size_t)> progress;
+    /// Called after each frame with its index, its images and the frame the pipeline labelled
+    /// (for figures; the frame's spans are valid during the call only).
+    std::function<void(std::size_t, const StereoImages&, const FrameData&)> on_frame;
 };
 
 /// Tracks every frame of `sequence` with `vo` (a fresh opencv::StereoVo).
@@ -137,6 +141,7 @@ template <class Vo>
             run.score->add(sequence.camera, motion, sequence.objects->by_frame[t - 1], sequence.objects->by_frame[t],
                            vo.correspondences(), vo.frame().labels);
         }
+        if (options.on_frame) options.on_frame(t, images, vo.frame());
         if (options.progress) options.progress(t + 1, sequence.size());
     }
     run.poses = vo.poses();

@@ -109,8 +109,8 @@ private:
 
     template <class Estimate>
     static std::string_view failure_reason(const Estimate& e) {
-        if constexpr (requires { e.reason; }) {
-            return std::string_view(e.reason).empty() ? std::string_view("pose solver failed") : std::string_view(e.reason);
+        if constexpr (requires { e.failure_text(); }) {
+            return e.failure_text();
         } else {
             return "pose solver failed";
         }
