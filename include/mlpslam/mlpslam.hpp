@@ -14,6 +14,7 @@
 #include <mlpslam/error_features.hpp>
 #include <mlpslam/features.hpp>
 #include <mlpslam/frame.hpp>
+#include <mlpslam/frontend.hpp>
 #include <mlpslam/geometry.hpp>
 #include <mlpslam/image.hpp>
 #include <mlpslam/limits.hpp>

@@ -14,6 +14,7 @@
 
 #include <mlpslam/camera.hpp>
 #include <mlpslam/concepts.hpp>
+#include <mlpslam/frontend.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/geometry.hpp>
 #include <mlpslam/image.hpp>
@@ -29,6 +30,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <chrono>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -157,6 +159,7 @@ struct StereoFramePair {
     std::vector<ObjectBox> boxes;              ///< detections in the current left image
     StereoCamera camera;                       ///< the rectified stereo camera
     GrayImageView current_left;                ///< current left image (for e_I); may be empty
+    GrayImageView previous_left;               ///< previous left image (for e_I); may be empty
 };
 
 }  // namespace mlpslam::opencv
@@ -176,11 +179,19 @@ struct FrontendTraits<opencv::StereoFramePair> {
     static void boxes(const opencv::StereoFramePair& f, std::vector<ObjectBox>& out) {
         out.assign(f.boxes.begin(), f.boxes.end());
     }
+    /// The correspondences in place (no copy).
+    static std::span<const Correspondence> correspondence_view(const opencv::StereoFramePair& f) {
+        return f.correspondences;
+    }
     /// The current left image view.
     static GrayImageView left_image(const opencv::StereoFramePair& f) { return f.current_left; }
+    /// The previous left image view.
+    static GrayImageView previous_left_image(const opencv::StereoFramePair& f) { return f.previous_left; }
 };
 
 static_assert(FrontendFrame<opencv::StereoFramePair>);
 static_assert(FrontendFrameWithImage<opencv::StereoFramePair>);
+static_assert(FrontendFrameWithView<opencv::StereoFramePair>);
+static_assert(FrontendFrameWithPreviousImage<opencv::StereoFramePair>);
 
 }  // namespace mlpslam

@@ -1,0 +1,178 @@
+// mlpslam run on the first frames of the shared KITTI raw drive (every mode), on a KITTI odometry
+// tree made from the same images, its determinism, its figure, and its refusals.
+
+#include "mlp_test_support.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <mlpslam/kitti/raw.hpp>
+#include <mlpslam/mlp_io.hpp>
+#include <mlpslam/normalization.hpp>
+#include <mlpslam/trainer.hpp>
+#include <mlpslam/trajectory.hpp>
+#include <nlohmann/json.hpp>
+
+#include "mlpslam/cli.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace mlpslam;
+
+namespace {
+
+const fs::path kDateDir = fs::path(MLPSLAM_SHARED_DATA_DIR) / "kitti_raw" / "2011_09_26";
+const std::string kDrive = "2011_09_26_drive_0001_sync";
+
+void require_drive() {
+    INFO("shared KITTI raw drive missing: " << (kDateDir / kDrive).string());
+    REQUIRE(fs::is_directory(kDateDir / kDrive));
+}
+
+int run_cli(const std::vector<std::string>& args, std::string& out, std::string& err) {
+    std::ostringstream o, e;
+    std::vector<std::string> full{"mlpslam"};
+    full.insert(full.end(), args.begin(), args.end());
+    const int status = cli::run(full, o, e);
+    out = o.str();
+    err = e.str();
+    return status;
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+fs::path scratch(const char* name) {
+    const auto dir = fs::temp_directory_path() / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+/// A small MLP on toy errors, for the classifier modes (the point is the plumbing, not accuracy).
+std::string toy_model(const fs::path& dir) {
+    const auto s = test::separable_toy_set(600, 4);
+    TrainerConfig tc;
+    tc.hidden = {8};
+    tc.epochs = 5;
+    const std::vector<FeatureScaling> scaling{FeatureScaling::Log1p, FeatureScaling::Raw, FeatureScaling::Log1p};
+    const auto result = train_mlp(s.x, s.y, s.x, s.y, scaling, tc);
+    const auto path = (dir / "toy_model.txt").string();
+    save_mlp(path, result.model);
+    return path;
+}
+
+}  // namespace
+
+TEST_CASE("mlpslam run tracks the shared drive in every mode", "[run][cli][real]") {
+    require_drive();
+    const auto dir = scratch("mlpslam_test_run");
+    const std::string model = toy_model(dir);
+    for (const char* mode : {"none", "oracle", "boxdrop", "boxes", "mlp", "full"}) {
+        INFO("mode " << mode);
+        const auto traj = (dir / (std::string(mode) + ".txt")).string();
+        std::string out, err;
+        std::vector<std::string> args{"run", "--kitti-raw", kDateDir.string(), "--drive", "0001", "--mode", mode,
+                                      "--frames", "6", "--out", traj, "--json"};
+        if (std::string(mode) == "mlp" || std::string(mode) == "full") args.insert(args.end(), {"--model", model});
+        REQUIRE(run_cli(args, out, err) == 0);
+        const auto j = nlohmann::json::parse(out);
+        CHECK(j["frames"] == 6);
+        CHECK(j["failures"].empty());
+        CHECK(j["mean_fine_inliers"].get<double>() > 100.0);
+        CHECK(j.contains("live_labels"));
+        CHECK(j["ms"]["total"]["median"].get<double>() > 0.0);
+        const auto poses = read_kitti_poses(traj);
+        REQUIRE(poses.size() == 6);
+        CHECK(poses[0].translation.norm() == 0.0);
+        // about 1 m a frame forward: the camera really moved, along +z
+        CHECK(poses[5].translation.z() > 3.0);
+        CHECK(poses[5].translation.z() < 7.0);
+        CHECK(j["ate_rmse_m"].get<double>() < 0.2);
+    }
+}
+
+TEST_CASE("mlpslam run writes the same trajectory twice and draws its labels", "[run][cli][real]") {
+    require_drive();
+    const auto dir = scratch("mlpslam_test_run_determinism");
+    std::string out, err;
+    const auto a = (dir / "a.txt").string(), b = (dir / "b.txt").string(), png = (dir / "f.png").string();
+    REQUIRE(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--mode", "boxes", "--frames", "5",
+                     "--out", a, "--figure", "3", "--figure-out", png},
+                    out, err) == 0);
+    REQUIRE(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--mode", "boxes", "--frames", "5",
+                     "--out", b},
+                    out, err) == 0);
+    CHECK(slurp(a) == slurp(b));
+    const cv::Mat figure = cv::imread(png, cv::IMREAD_COLOR);
+    REQUIRE_FALSE(figure.empty());
+    CHECK(figure.cols == 1242);
+}
+
+TEST_CASE("mlpslam run reads the KITTI odometry layout and refuses box modes without boxes", "[run][cli][real]") {
+    require_drive();
+    const auto root = scratch("mlpslam_test_run_odometry");
+    const kitti::RawDrive drive = kitti::load_raw_drive(kDateDir, kDrive);
+    const auto seq = root / "sequences" / "00";
+    fs::create_directories(seq / "image_0");
+    fs::create_directories(seq / "image_1");
+    fs::create_directories(root / "poses");
+    const std::size_t frames = 6;
+    {
+        std::ofstream times(seq / "times.txt");
+        for (std::size_t i = 0; i < frames; ++i) {
+            char name[16];
+            std::snprintf(name, sizeof name, "%06zu.png", i);
+            fs::create_symlink(drive.left_images[i], seq / "image_0" / name);
+            fs::create_symlink(drive.right_images[i], seq / "image_1" / name);
+            times << drive.times_s[i] << '\n';
+        }
+        std::ofstream calib(seq / "calib.txt");
+        for (const auto& [key, p] : {std::pair{"P0", drive.calibration.p_rect_00}, std::pair{"P1", drive.calibration.p_rect_01}}) {
+            calib << key << ':';
+            for (int r = 0; r < 3; ++r)
+                for (int c = 0; c < 4; ++c) calib << ' ' << p(r, c);
+            calib << '\n';
+        }
+    }
+    write_kitti_poses(root / "poses" / "00.txt", std::span(drive.poses).first(frames));
+    std::string out, err;
+    const auto traj = (root / "est.txt").string();
+    REQUIRE(run_cli({"run", "--kitti-odom", root.string(), "--seq", "00", "--mode", "none", "--out", traj, "--json"}, out,
+                    err) == 0);
+    const auto j = nlohmann::json::parse(out);
+    CHECK(j["frames"] == frames);
+    CHECK(j["ate_rmse_m"].get<double>() < 0.2);
+    CHECK_FALSE(j.contains("live_labels"));
+    CHECK(run_cli({"run", "--kitti-odom", root.string(), "--seq", "00", "--mode", "full", "--out", traj}, out, err) == 2);
+    CHECK(err.find("needs object boxes") != std::string::npos);
+}
+
+TEST_CASE("mlpslam run refuses bad options before any work", "[run][cli]") {
+    std::string out, err;
+    const auto dir = scratch("mlpslam_test_run_bad");
+    const auto traj = (dir / "t.txt").string();
+    CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", "0001", "--mode", "dynaslam", "--out", traj}, out,
+                  err) == 2);
+    CHECK(err.find("unknown --mode") != std::string::npos);
+    CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", "0001", "--mode", "full", "--out", traj}, out,
+                  err) == 2);
+    CHECK(err.find("--model") != std::string::npos);
+    CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", "0001", "--out", "/nonexistent/dir/t.txt"}, out,
+                  err) == 2);
+    CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--kitti-odom", dir.string(), "--out", traj}, out, err) == 2);
+    CHECK(run_cli({"run", "--kitti-raw", "/nonexistent/kitti", "--drive", "0001", "--mode", "none", "--out", traj}, out,
+                  err) == 2);
+    CHECK(err.find("/nonexistent/kitti") != std::string::npos);
+    CHECK_FALSE(fs::exists(traj));
+}

@@ -1,0 +1,204 @@
+// mlpslam run (--kitti-raw DATE_DIR --drive DRIVE | --kitti-odom ROOT --seq NN) --mode MODE --out TRAJ
+//             [--model MODEL] [--features N] [--first N --frames N] [--seed S] [--json]:
+// frame-to-frame stereo VO on the example frontend with the filter pipeline in the loop; writes the
+// trajectory (KITTI pose file), reports failures, per-module times, the trajectory errors against
+// the ground truth and, on a raw drive with tracklets, the live labels scored against the 3-D boxes.
+
+#include "mlpslam/cli.hpp"
+
+#include <mlpslam/error.hpp>
+#include <mlpslam/kitti/run.hpp>
+#include <mlpslam/kitti/sequence.hpp>
+#include <mlpslam/mlp.hpp>
+#include <mlpslam/mlp_io.hpp>
+#include <mlpslam/opencv/draw.hpp>
+#include <mlpslam/opencv/stereo_vo.hpp>
+#include <mlpslam/pipeline.hpp>
+#include <mlpslam/pose.hpp>
+#include <mlpslam/trajectory.hpp>
+
+#include <filesystem>
+#include <memory>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace mlpslam::cli {
+namespace {
+
+/// Refuses an output path whose folder does not exist, before any work.
+void check_output_path(const std::string& path, const char* option) {
+    const std::filesystem::path p(path);
+    const auto dir = p.parent_path().empty() ? std::filesystem::path(".") : p.parent_path();
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec))
+        throw InvalidArgument(std::string(option) + " " + path + ": the folder " + dir.string() + " does not exist");
+}
+
+struct RunCommandOptions {
+    std::string kitti_raw, drive, kitti_odom, seq;
+    std::string mode = "full";
+    std::string out;
+    std::string model;
+    int features = 2000;
+    double max_depth_m = 0.0;
+    std::size_t first = 0;
+    std::size_t frames = 0;
+    std::uint64_t seed = 0;
+    long figure_frame = -1;
+    std::string figure_out;
+    bool json = false;
+};
+
+nlohmann::json confusion_json(const ConfusionMatrix& c) {
+    return {{"points", c.total()},       {"accuracy", c.accuracy()},   {"f1", c.f1()},
+            {"precision", c.precision()}, {"recall", c.recall()},       {"tp", c.true_positive},
+            {"fp", c.false_positive},     {"tn", c.true_negative},      {"fn", c.false_negative}};
+}
+
+void report(Context& context, const RunCommandOptions& o, const kitti::StereoSequence& sequence,
+            const kitti::SequenceRun& run) {
+    const auto times = run.module_times();
+    std::optional<TrajectoryEvaluation> eval;
+    if (sequence.has_ground_truth() && run.poses.size() >= 2)
+        eval = evaluate_trajectory(sequence.ground_truth, run.poses, TrajectoryEvaluationOptions{});
+    std::size_t fallbacks = 0, fine_inliers = 0;
+    for (const auto& f : run.frames) fallbacks += f.descriptor_fallback, fine_inliers += f.fine_inliers;
+    const double mean_inliers =
+        run.frames.size() > 1 ? static_cast<double>(fine_inliers) / static_cast<double>(run.frames.size() - 1) : 0.0;
+    if (o.json) {
+        nlohmann::json j{{"sequence", sequence.name}, {"mode", o.mode},        {"frames", run.frames.size()},
+                         {"out", o.out},              {"failures", nlohmann::json::array()},
+                         {"descriptor_fallbacks", fallbacks}, {"mean_fine_inliers", mean_inliers}};
+        for (const auto& f : run.failures) j["failures"].push_back({{"frame", f.frame}, {"reason", f.reason}});
+        nlohmann::json ms;
+        for (std::size_t m = 0; m < kitti::kRunModuleCount; ++m)
+            ms[std::string(kitti::kRunModuleNames[m])] = {{"median", times[m].median_ms}, {"p90", times[m].p90_ms}};
+        j["ms"] = ms;
+        if (eval) {
+            j["ate_rmse_m"] = eval->ate_rmse_m;
+            j["rpe_trans_m"] = eval->rpe.translation_rmse_m;
+            j["rpe_rot_deg"] = eval->rpe.rotation_rmse_deg;
+            j["t_err_pct"] = eval->kitti ? nlohmann::json(eval->kitti->translation_pct) : nlohmann::json(nullptr);
+            j["r_err_deg_per_100m"] =
+                eval->kitti ? nlohmann::json(eval->kitti->rotation_deg_per_100m) : nlohmann::json(nullptr);
+        }
+        if (run.score) {
+            j["live_labels"] = {{"in_box", confusion_json(run.score->in_box)},
+                                {"candidates", confusion_json(run.score->candidates)},
+                                {"observable", confusion_json(run.score->observable)},
+                                {"ambiguous_left_out", run.score->ambiguous}};
+        }
+        print_json(context, j);
+        return;
+    }
+    auto& out = context.out;
+    out << "sequence: " << sequence.name << "  mode: " << o.mode << "  frames: " << run.frames.size() << '\n';
+    out << "trajectory: " << o.out << '\n';
+    out << "failed frames: " << run.failures.size();
+    for (const auto& f : run.failures) out << "  [" << f.frame << ": " << f.reason << "]";
+    out << "\ndescriptor fallbacks: " << fallbacks << "  mean fine-pose inliers: " << mean_inliers << '\n';
+    if (eval) {
+        out << "ate_rmse_m: " << eval->ate_rmse_m << "  rpe_trans_m: " << eval->rpe.translation_rmse_m
+            << "  rpe_rot_deg: " << eval->rpe.rotation_rmse_deg;
+        if (eval->kitti) out << "  t_err_pct: " << eval->kitti->translation_pct;
+        out << '\n';
+    }
+    out << "ms per frame (median / p90):\n";
+    for (std::size_t m = 0; m < kitti::kRunModuleCount; ++m)
+        out << "  " << kitti::kRunModuleNames[m] << ": " << times[m].median_ms << " / " << times[m].p90_ms << '\n';
+    if (run.score) {
+        auto line = [&](const char* name, const ConfusionMatrix& c) {
+            out << "  " << name << ": " << c.total() << " points, accuracy " << 100.0 * c.accuracy() << " %, F1 "
+                << 100.0 * c.f1() << " %\n";
+        };
+        out << "live labels against the 3-D boxes (ambiguous left out: " << run.score->ambiguous << "):\n";
+        line("in-box points", run.score->in_box);
+        line("classifier candidates", run.score->candidates);
+        line("observable candidates", run.score->observable);
+    }
+}
+
+template <class Classifier>
+void run_with(Context& context, const RunCommandOptions& o, const kitti::StereoSequence& sequence, FilterMode mode,
+              Classifier classifier) {
+    PipelineConfig pc;
+    pc.mode = mode;
+    RobustPoseSolverConfig solver_config;
+    solver_config.ransac.seed = o.seed;
+    FilterPipeline pipeline(pc, std::move(classifier), RobustPoseSolver(solver_config));
+    opencv::StereoVoConfig vc;
+    vc.frontend.features = o.features;
+    vc.frontend.max_depth_m = static_cast<float>(o.max_depth_m);
+    opencv::StereoVo vo(sequence.camera, vc, std::move(pipeline));
+    Progress progress(context, "run " + o.mode, sequence.size());
+    kitti::RunOptions ro;
+    ro.progress = [&](std::size_t done, std::size_t) { progress.update(done); };
+    if (!o.figure_out.empty()) {
+        ro.on_frame = [&](std::size_t t, const kitti::StereoImages& images, const FrameData& frame) {
+            if (static_cast<long>(t) != o.figure_frame) return;
+            const std::string title = sequence.name + " frame " + std::to_string(t) + ", mode " + o.mode;
+            opencv::write_png(o.figure_out, opencv::draw_labelled_points(images.left, frame.correspondences, frame.labels,
+                                                                        frame.boxes, frame.box_is_moving, title));
+        };
+    }
+    const kitti::SequenceRun run = kitti::run_sequence(sequence, vo, ro);
+    progress.finish();
+    write_kitti_poses(o.out, run.poses);
+    report(context, o, sequence, run);
+}
+
+void run_command(Context& context, const RunCommandOptions& o) {
+    const bool raw = !o.kitti_raw.empty();
+    if (raw == !o.kitti_odom.empty())
+        throw InvalidArgument("give either --kitti-raw DATE_DIR --drive DRIVE or --kitti-odom ROOT --seq NN");
+    if (raw && o.drive.empty()) throw InvalidArgument("--kitti-raw needs --drive");
+    if (!raw && o.seq.empty()) throw InvalidArgument("--kitti-odom needs --seq");
+    const auto mode = parse_filter_mode(o.mode);
+    if (!mode) throw InvalidArgument("unknown --mode '" + o.mode + "'");
+    check_output_path(o.out, "--out");
+    if (!o.figure_out.empty()) check_output_path(o.figure_out, "--figure-out");
+    kitti::StereoSequence sequence =
+        raw ? kitti::raw_sequence(o.kitti_raw, o.drive, true) : kitti::odometry_sequence(o.kitti_odom, o.seq);
+    if (o.first > 0 || o.frames > 0) sequence.restrict_frames(o.first, o.frames);
+    if (!o.figure_out.empty() && (o.figure_frame < 1 || static_cast<std::size_t>(o.figure_frame) >= sequence.size()))
+        throw InvalidArgument("--figure " + std::to_string(o.figure_frame) + " is not a tracked frame (1.." +
+                              std::to_string(sequence.size() - 1) + ")");
+    if (uses_boxes(*mode) && !sequence.has_boxes())
+        throw InvalidArgument("mode '" + o.mode + "' needs object boxes, and " + sequence.name +
+                              " has none (modes without boxes: none, mlp)");
+    if (uses_classifier(*mode)) {
+        if (o.model.empty()) throw InvalidArgument("mode '" + o.mode + "' needs --model (MLP weights, see mlpslam train)");
+        run_with(context, o, sequence, *mode, MlpClassifier(load_mlp(o.model)));
+    } else {
+        run_with(context, o, sequence, *mode, NoClassifier{});
+    }
+}
+
+const Register run_registration{"run", [](CLI::App& app, Context& context) {
+    auto o = std::make_shared<RunCommandOptions>();
+    auto* cmd = app.add_subcommand("run", "Stereo VO with the dynamic-point filters in the loop; writes the trajectory");
+    cmd->add_option("--kitti-raw", o->kitti_raw, "KITTI raw date folder (holding the calib_*.txt files)");
+    cmd->add_option("--drive", o->drive, "Drive folder name or number (0001)");
+    cmd->add_option("--kitti-odom", o->kitti_odom, "KITTI odometry root (holding sequences/ and poses/)");
+    cmd->add_option("--seq", o->seq, "Odometry sequence name (00, 01, ...)");
+    cmd->add_option("--mode", o->mode, "none, oracle, boxdrop, boxes, mlp or full")->capture_default_str();
+    cmd->add_option("--out", o->out, "Trajectory to write (KITTI poses, camera-to-world)")->required();
+    cmd->add_option("--model", o->model, "MLP weights for the modes mlp and full");
+    cmd->add_option("--features", o->features, "ORB features per image")
+        ->check(CLI::Range(100, 100000))
+        ->capture_default_str();
+    cmd->add_option("--max-depth", o->max_depth_m, "Farthest stereo depth the frontend accepts, m (0: a disparity of 1 px)")
+        ->check(finite_non_negative())
+        ->capture_default_str();
+    cmd->add_option("--first", o->first, "First frame to run")->capture_default_str();
+    cmd->add_option("--frames", o->frames, "Frames to run (0: all)")->capture_default_str();
+    cmd->add_option("--seed", o->seed, "Seed of the RANSAC initialiser")->capture_default_str();
+    cmd->add_option("--figure", o->figure_frame, "Frame to draw with its labels (static blue, dynamic yellow)");
+    cmd->add_option("--figure-out", o->figure_out, "PNG of the --figure frame");
+    cmd->add_flag("--json", o->json, "Print one JSON object");
+    cmd->callback([&context, o] { run_command(context, *o); });
+}};
+
+}  // namespace
+}  // namespace mlpslam::cli
