@@ -10,10 +10,12 @@
 #include <mlpslam/image.hpp>
 #include <mlpslam/types.hpp>
 
+#include <array>
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string_view>
 #include <vector>
 
 namespace mlpslam {
@@ -39,12 +41,52 @@ concept ScoringClassifier = PointClassifier<C> && requires(C& classifier, Featur
     classifier.dynamic_score(features, scores);
 };
 
-/// Result of a pose solve.
+/// Why a pose solve returned no pose (PoseEstimate::failure).
+enum class PoseFailure : std::uint8_t {
+    None,            ///< no failure (ok), or a solver that does not say why
+    InvalidInput,    ///< span sizes differ, an invalid camera, or a non-finite / non-rigid initial motion
+    TooFewPoints,    ///< fewer than 3 usable points (use != 0, finite pixels, positive finite depth1)
+    TooFewInliers,   ///< the solve ran but kept fewer inliers than the solver's minimum
+    SingularSystem,  ///< the normal equations are singular or ill-conditioned (degenerate geometry)
+    NonFinite,       ///< the result or its cost is not finite
+    Implausible,     ///< the result moves or turns more than the solver's per-solve bounds
+    NoConsensus,     ///< a RANSAC initialiser found no model with enough inliers
+};
+
+/// Short lowercase text of a failure reason ("too few points", ...).
+[[nodiscard]] constexpr std::string_view to_string(PoseFailure f) noexcept {
+    constexpr std::array<std::string_view, 8> names{"none",           "invalid input",   "too few points",
+                                                    "too few inliers", "singular system", "non-finite result",
+                                                    "implausible motion", "no RANSAC consensus"};
+    return names[static_cast<std::size_t>(f)];
+}
+
+/// Where the returned pose was refined from (PoseEstimate::start).
+enum class PoseStart : std::uint8_t {
+    Prior,   ///< the caller's initial motion
+    Ransac,  ///< a minimal-sample RANSAC model (the prior failed or kept too few inliers)
+};
+
+/// Short lowercase text ("prior", "ransac").
+[[nodiscard]] constexpr std::string_view to_string(PoseStart s) noexcept {
+    return s == PoseStart::Prior ? std::string_view{"prior"} : std::string_view{"ransac"};
+}
+
+/// Result of a pose solve. When `ok` is false, `motion` is the caller's `initial` unchanged,
+/// `inliers` and `mean_chi2` are 0, and `failure` says why: never use it as an estimate.
 struct PoseEstimate {
-    RigidMotion motion;          ///< the estimate T_{t<-t-1}
-    bool ok = false;             ///< false: fewer than 3 usable correspondences, or the solve diverged
+    RigidMotion motion;          ///< the estimate T_{t<-t-1}; the initial motion when !ok
+    bool ok = false;             ///< false: no pose (see `failure`)
     std::size_t inliers = 0;     ///< correspondences below the chi2 threshold in the last round
     double mean_chi2 = 0.0;      ///< mean chi2 of the inliers
+    PoseFailure failure = PoseFailure::None;  ///< why !ok; None when ok
+    PoseStart start = PoseStart::Prior;       ///< what the returned pose was refined from
+
+    /// Text of the failure ("none" when ok; "unspecified" for a solver that gave no reason).
+    [[nodiscard]] constexpr std::string_view failure_text() const noexcept {
+        if (ok) return "none";
+        return failure == PoseFailure::None ? std::string_view{"unspecified"} : to_string(failure);
+    }
 };
 
 /// Estimates T_{t<-t-1} from the correspondences whose mask entry is non-zero, starting at `initial`.

@@ -21,6 +21,7 @@
 #include <mlpslam/mlp.hpp>
 #include <mlpslam/mlp_io.hpp>
 #include <mlpslam/normalization.hpp>
+#include <mlpslam/pose.hpp>
 #include <mlpslam/random.hpp>
 #include <mlpslam/trainer.hpp>
 #include <mlpslam/trajectory.hpp>
