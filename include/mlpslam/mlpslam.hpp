@@ -23,6 +23,7 @@
 #include <mlpslam/mlp_io.hpp>
 #include <mlpslam/normalization.hpp>
 #include <mlpslam/pipeline.hpp>
+#include <mlpslam/pose.hpp>
 #include <mlpslam/random.hpp>
 #include <mlpslam/statistics.hpp>
 #include <mlpslam/trainer.hpp>
