@@ -1,9 +1,11 @@
 #pragma once
 /// @file kitti/labeller.hpp
-/// The labelled dataset builder: runs the stereo ORB frontend over a KITTI raw drive, matches
-/// frames (t-K, t) by descriptor alone, and writes every in-box correspondence with the paper's
-/// eleven columns (errors from the ground-truth relative pose) plus track, object, ambiguous,
-/// motion_px and in_object. Part of mlpslam::opencv.
+/// The labelled dataset builder: runs the stereo ORB frontend over a sequence, matches frames
+/// (t-K, t) by descriptor alone, and writes every in-box correspondence with the paper's eleven
+/// columns (errors from the ground-truth relative pose) plus track, object, ambiguous,
+/// motion_px and in_object. The loop (build_labelled_pairs) is shared by the KITTI raw drive
+/// (3-D tracklet boxes, here) and simulated sequences (object-id images, kitti/sim_labeller.hpp).
+/// Part of mlpslam::opencv.
 
 #include <mlpslam/dataset.hpp>
 #include <mlpslam/error.hpp>
@@ -85,38 +87,34 @@ inline constexpr std::array<std::string_view, 5> kLabelExtraColumns{"track", "ob
     return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
-/// Builds the labelled dataset of `drive` with its `objects`. Every frame is processed once by
-/// opencv::StereoOrbFrontend (frames kept for K + 1 steps); each pair (t-K, t) is matched with
-/// no motion prediction (descriptor ratio + mutual check: a ground-truth-guided match would
-/// favour static points), each correspondence is labelled by label_correspondence, and e_I, e_D,
-/// e_Re are computed with ErrorFeatureGenerator from the ground-truth T_{t<-t-K} on the left
-/// images. Rows are in (t, match) order. `progress(done, total)` is called after each frame.
-/// @throws InvalidArgument for gap < 1 or a bad margin; DataError from the image readers.
-[[nodiscard]] inline LabelledDrive build_labelled_dataset(const RawDrive& drive, const DriveObjects& objects,
-                                                          const LabelBuildConfig& config,
-                                                          const std::function<void(std::size_t, std::size_t)>& progress = {}) {
+/// The frame-pair loop every labeller shares: each of `frames` stereo frames (from
+/// `load_images(t)`, returning StereoImages) is processed once by opencv::StereoOrbFrontend
+/// (frames kept for K + 1 steps); each pair (t-K, t) is matched with no motion prediction
+/// (descriptor ratio + mutual check: a ground-truth-guided match would favour static points),
+/// e_I, e_D, e_Re are computed with ErrorFeatureGenerator from the ground-truth
+/// `relative_motion(t-K, t)` on the left images, and each correspondence is labelled by
+/// `label(t-K, t, motion, correspondence)`, which returns a GeometricLabel. Rows are in
+/// (t, match) order; `tracks` seeds the per-object counts. `progress(done, total)` is called
+/// after each frame.
+/// @throws InvalidArgument for gap < 1 or a bad margin; whatever the callbacks throw.
+template <class LoadImages, class RelativeMotion, class LabelFn>
+[[nodiscard]] LabelledDrive build_labelled_pairs(std::size_t frames, const StereoCamera& camera, const std::string& source,
+                                                 const std::vector<ObjectLabelCounts>& tracks, const LabelBuildConfig& config,
+                                                 LoadImages&& load_images, RelativeMotion&& relative_motion, LabelFn&& label,
+                                                 const std::function<void(std::size_t, std::size_t)>& progress = {}) {
     if (config.gap < 1) throw InvalidArgument("label: the frame gap must be >= 1, got " + std::to_string(config.gap));
     config.margin.validate();
-    if (objects.by_frame.size() != drive.size())
-        throw InvalidArgument("label: the objects were built for another drive (frame counts differ)");
     const auto gap = static_cast<std::size_t>(config.gap);
     const ErrorFeatureGenerator generator(config.errors);
-    opencv::StereoOrbFrontend frontend(drive.camera(), config.frontend);
+    opencv::StereoOrbFrontend frontend(camera, config.frontend);
 
     LabelledDrive result;
     LabelSummary& s = result.summary;
     s.gap = config.gap;
     LabelledDataset& ds = result.dataset;
-    ds.source = drive.drive;
+    ds.source = source;
     for (auto c : kLabelExtraColumns) ds.extra_columns.emplace_back(c);
-    for (const auto& t : objects.tracks) {
-        ObjectLabelCounts oc;
-        oc.track_id = t.track_id;
-        oc.object_class = t.object_class;
-        oc.moving = t.moving;
-        oc.median_speed_mps = t.median_speed_mps;
-        s.objects[t.track_id] = oc;
-    }
+    for (const auto& t : tracks) s.objects[t.track_id] = t;
 
     struct Cached {
         cv::Mat left;
@@ -130,8 +128,8 @@ inline constexpr std::array<std::string_view, 5> kLabelExtraColumns{"track", "ob
     std::map<std::pair<float, float>, int> pixel_uses;
     std::vector<std::string> extras(kLabelExtraColumns.size());
     char buf[32];
-    for (std::size_t t = 0; t < drive.size(); ++t) {
-        StereoImages images = drive.load_images(t);
+    for (std::size_t t = 0; t < frames; ++t) {
+        StereoImages images = load_images(t);
         Cached cur{images.left, frontend.process(images.left, images.right)};
         s.extraction_ms.push_back(frontend.last_timings().extraction_ms);
         s.stereo_ms.push_back(frontend.last_timings().stereo_ms);
@@ -147,10 +145,9 @@ inline constexpr std::array<std::string_view, 5> kLabelExtraColumns{"track", "ob
             ++s.frame_pairs;
             s.correspondences += matches.size();
             const std::size_t t0 = t - gap;
-            const RigidMotion motion = drive.relative_motion(t0, t);
+            const RigidMotion motion = relative_motion(t0, t);
             errors.assign(matches.size(), ErrorFeature{});
-            generator.compute(drive.camera(), motion, opencv::gray_view(prev.left), opencv::gray_view(now.left), matches,
-                              errors);
+            generator.compute(camera, motion, opencv::gray_view(prev.left), opencv::gray_view(now.left), matches, errors);
             // Never two rows for one point: a current keypoint matched more than once (a frontend
             // without a working mutual check), or two current keypoints at the same pixel (two
             // pyramid levels), drops every match involved (counted in duplicate_matches).
@@ -170,8 +167,7 @@ inline constexpr std::array<std::string_view, 5> kLabelExtraColumns{"track", "ob
                     ++s.duplicate_matches;
                     continue;
                 }
-                const GeometricLabel g =
-                    label_correspondence(drive.camera(), motion, objects.by_frame[t0], objects.by_frame[t], c, config.margin);
+                const GeometricLabel g = label(t0, t, motion, c);
                 switch (g.outcome) {
                     case LabelOutcome::OutsideBoxes: ++s.outside_boxes; continue;
                     case LabelOutcome::NoDepth: ++s.no_depth; continue;
@@ -207,10 +203,39 @@ inline constexpr std::array<std::string_view, 5> kLabelExtraColumns{"track", "ob
                 }
             }
         }
-        if (progress) progress(t + 1, drive.size());
+        if (progress) progress(t + 1, frames);
     }
     for (auto it = s.objects.begin(); it != s.objects.end();) it = it->second.rows() == 0 ? s.objects.erase(it) : std::next(it);
     return result;
+}
+
+/// Builds the labelled dataset of `drive` with its `objects` (build_labelled_pairs with
+/// label_correspondence on the tracklet boxes).
+/// @throws InvalidArgument for gap < 1, a bad margin, or objects of another drive; DataError
+/// from the image readers.
+[[nodiscard]] inline LabelledDrive build_labelled_dataset(const RawDrive& drive, const DriveObjects& objects,
+                                                          const LabelBuildConfig& config,
+                                                          const std::function<void(std::size_t, std::size_t)>& progress = {}) {
+    if (config.gap < 1) throw InvalidArgument("label: the frame gap must be >= 1, got " + std::to_string(config.gap));
+    config.margin.validate();
+    if (objects.by_frame.size() != drive.size())
+        throw InvalidArgument("label: the objects were built for another drive (frame counts differ)");
+    std::vector<ObjectLabelCounts> tracks;
+    for (const auto& t : objects.tracks) {
+        ObjectLabelCounts oc;
+        oc.track_id = t.track_id;
+        oc.object_class = t.object_class;
+        oc.moving = t.moving;
+        oc.median_speed_mps = t.median_speed_mps;
+        tracks.push_back(oc);
+    }
+    return build_labelled_pairs(
+        drive.size(), drive.camera(), drive.drive, tracks, config, [&](std::size_t t) { return drive.load_images(t); },
+        [&](std::size_t a, std::size_t b) { return drive.relative_motion(a, b); },
+        [&](std::size_t t0, std::size_t t, const RigidMotion& motion, const Correspondence& c) {
+            return label_correspondence(drive.camera(), motion, objects.by_frame[t0], objects.by_frame[t], c, config.margin);
+        },
+        progress);
 }
 
 }  // namespace mlpslam::kitti
