@@ -1,10 +1,13 @@
-// mlpslam label --kitti-raw DATE_DIR --drive DRIVE --out CSV [--gap K] [--features N]
-//               [--moving-speed MPS] [--sigma-disparity PX] [--json]
-// Builds the geometrically labelled feature-point CSV of a KITTI raw drive (kitti/labeller.hpp).
+// mlpslam label (--kitti-raw DATE_DIR --drive DRIVE | --kitti-odom ROOT --seq NN) --out CSV [--gap K]
+//               [--features N] [--moving-speed MPS] [--sigma-disparity PX] [--json]
+// Builds the labelled feature-point CSV of a KITTI raw drive from its 3-D tracklet boxes
+// (kitti/labeller.hpp), or of a simulated sequence in the odometry layout from its object-id
+// images and tracking labels (kitti/sim_labeller.hpp).
 
 #include "mlpslam/cli.hpp"
 
 #include <mlpslam/kitti/labeller.hpp>
+#include <mlpslam/kitti/sim_labeller.hpp>
 
 #include <iomanip>
 #include <memory>
@@ -16,6 +19,8 @@ namespace {
 struct LabelOptions {
     std::string kitti_raw;
     std::string drive;
+    std::string kitti_odom;
+    std::string seq;
     std::string out;
     int gap = 1;
     int features = 3000;
@@ -46,7 +51,7 @@ nlohmann::json summary_json(const kitti::LabelSummary& s, const LabelOptions& o)
     nlohmann::json classes = nlohmann::json::object();
     for (const auto& [name, sd] : per_class) classes[name] = {{"static", sd.first}, {"dynamic", sd.second}};
     return {{"out", o.out},
-            {"drive", o.drive},
+            {"drive", o.kitti_odom.empty() ? o.drive : o.seq},
             {"gap", s.gap},
             {"features", o.features},
             {"moving_speed_mps", o.moving_speed_mps},
@@ -74,8 +79,11 @@ nlohmann::json summary_json(const kitti::LabelSummary& s, const LabelOptions& o)
 }
 
 void run_label(Context& context, const LabelOptions& o) {
-    const kitti::RawDrive drive = kitti::load_raw_drive(o.kitti_raw, o.drive);
-    const kitti::DriveObjects objects = kitti::load_drive_objects(drive, o.moving_speed_mps);
+    const bool raw = !o.kitti_raw.empty() || !o.drive.empty();
+    const bool odom = !o.kitti_odom.empty() || !o.seq.empty();
+    if (raw == odom || (raw && (o.kitti_raw.empty() || o.drive.empty())) || (odom && (o.kitti_odom.empty() || o.seq.empty())))
+        throw InvalidArgument("label: give either --kitti-raw DATE_DIR --drive DRIVE (a KITTI raw drive) or --kitti-odom ROOT "
+                              "--seq NN (a simulated sequence)");
     kitti::LabelBuildConfig config;
     config.gap = o.gap;
     config.frontend.features = o.features;
@@ -83,10 +91,21 @@ void run_label(Context& context, const LabelOptions& o) {
     config.margin.sigma_count = o.sigma_count;
     config.margin.min_margin_m = o.min_margin_m;
     if (o.features < 1) throw InvalidArgument("--features must be >= 1");
-    Progress progress(context, "label " + drive.drive, drive.size());
-    const kitti::LabelledDrive result =
-        kitti::build_labelled_dataset(drive, objects, config, [&](std::size_t done, std::size_t) { progress.update(done); });
-    progress.finish();
+    kitti::LabelledDrive result;
+    if (raw) {
+        const kitti::RawDrive drive = kitti::load_raw_drive(o.kitti_raw, o.drive);
+        const kitti::DriveObjects objects = kitti::load_drive_objects(drive, o.moving_speed_mps);
+        Progress progress(context, "label " + drive.drive, drive.size());
+        result = kitti::build_labelled_dataset(drive, objects, config, [&](std::size_t done, std::size_t) { progress.update(done); });
+        progress.finish();
+    } else {
+        const kitti::OdometrySequence seq = kitti::load_odometry_sequence(o.kitti_odom, o.seq);
+        const kitti::TrackingLabels labels = kitti::read_tracking_labels(seq.sequence_dir / "labels.txt");
+        Progress progress(context, "label " + seq.name, seq.size());
+        result = kitti::build_simulated_labelled_dataset(seq, labels, config,
+                                                         [&](std::size_t done, std::size_t) { progress.update(done); });
+        progress.finish();
+    }
     write_labelled_csv(o.out, result.dataset);
     const kitti::LabelSummary& s = result.summary;
     if (o.json) {
@@ -119,13 +138,17 @@ void run_label(Context& context, const LabelOptions& o) {
 
 const Register label_command{"label", [](CLI::App& app, Context& context) {
     auto o = std::make_shared<LabelOptions>();
-    auto* cmd = app.add_subcommand("label", "Build the geometrically labelled feature-point CSV of a KITTI raw drive");
-    cmd->add_option("--kitti-raw", o->kitti_raw, "KITTI raw date folder (holds calib_*.txt and the drive)")->required();
-    cmd->add_option("--drive", o->drive, "Drive folder name or number (2011_09_26_drive_0001_sync or 0001)")->required();
+    auto* cmd = app.add_subcommand(
+        "label", "Build the labelled feature-point CSV of a KITTI raw drive (3-D boxes) or a simulated sequence (object ids)");
+    cmd->add_option("--kitti-raw", o->kitti_raw, "KITTI raw date folder (holds calib_*.txt and the drive)");
+    cmd->add_option("--drive", o->drive, "Drive folder name or number (2011_09_26_drive_0001_sync or 0001)");
+    cmd->add_option("--kitti-odom", o->kitti_odom, "Root of a simulated sequence in the odometry layout (mlpslam simulate --out)");
+    cmd->add_option("--seq", o->seq, "Sequence name under ROOT/sequences/ (with labels.txt and object_id/)");
     cmd->add_option("--out", o->out, "Output CSV")->required();
     cmd->add_option("--gap", o->gap, "Frame gap K: pairs (t-K, t)")->capture_default_str()->check(CLI::PositiveNumber);
     cmd->add_option("--features", o->features, "ORB features per image")->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--moving-speed", o->moving_speed_mps, "A track moves when its median world speed exceeds this (m/s)")
+    cmd->add_option("--moving-speed", o->moving_speed_mps,
+                    "KITTI raw: a track moves when its median world speed exceeds this (m/s); simulated: the labels' moving flags")
         ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--sigma-disparity", o->sigma_disparity_px, "Disparity noise sigma_d of the depth margin (px)")

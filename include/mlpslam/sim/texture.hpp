@@ -1,0 +1,310 @@
+#pragma once
+/// @file sim/texture.hpp
+/// Procedural texture tiles of the street simulator: one periodic 256 x 256 tile per material
+/// (multi-octave value noise, bricks, paving, windows, random blobs), with a mip chain so that
+/// distant surfaces do not alias, sampled bilinearly between two mip levels. Built once per
+/// seed; sampling costs a few nanoseconds, so the per-pixel cost of the renderer stays small.
+
+#include <mlpslam/random.hpp>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace mlpslam::sim {
+
+/// Surface materials of the simulated street.
+enum class Material : std::uint8_t {
+    Asphalt, Paving, Marking, Kerb, Brick, Plaster, Shopfront, CarBody, Glass, Foliage, Bark, Cloth, Metal, Count
+};
+
+inline constexpr int kMaterialCount = static_cast<int>(Material::Count);
+inline constexpr int kTileBits = 8;
+inline constexpr int kTileSize = 1 << kTileBits;  ///< texels per tile side at mip level 0
+inline constexpr int kTileLevels = kTileBits - 2;  ///< mip levels 0..5 (256 .. 8 texels)
+
+/// Metres covered by one tile of `m` (its period on the surface).
+[[nodiscard]] constexpr float tile_metres(Material m) noexcept {
+    constexpr std::array<float, kMaterialCount> metres{4.0f, 2.0f, 2.0f, 2.0f, 6.4f, 6.4f, 6.4f,
+                                                       4.0f, 2.0f, 2.0f, 1.0f, 1.0f, 6.4f};
+    return metres[static_cast<std::size_t>(m)];
+}
+
+/// One periodic tile with its mip chain (8-bit texels).
+class TextureTile {
+public:
+    /// From level-0 texels (kTileSize^2, row-major, row = the surface's second coordinate).
+    explicit TextureTile(const std::vector<float>& level0, float metres) : texels_per_m_(kTileSize / metres) {
+        std::vector<float> cur = level0;
+        for (int l = 0; l < kTileLevels; ++l) {
+            const int n = kTileSize >> l;
+            auto& out = levels_[static_cast<std::size_t>(l)];
+            out.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+            for (std::size_t i = 0; i < out.size(); ++i)
+                out[i] = static_cast<std::uint8_t>(std::clamp(std::lround(cur[i]), 0L, 255L));
+            if (l + 1 == kTileLevels) break;
+            const int m = n / 2;
+            std::vector<float> next(static_cast<std::size_t>(m) * static_cast<std::size_t>(m));
+            for (int y = 0; y < m; ++y)
+                for (int x = 0; x < m; ++x) {
+                    auto at = [&](int xx, int yy) { return cur[static_cast<std::size_t>(yy * n + xx)]; };
+                    next[static_cast<std::size_t>(y * m + x)] =
+                        0.25f * (at(2 * x, 2 * y) + at(2 * x + 1, 2 * y) + at(2 * x, 2 * y + 1) + at(2 * x + 1, 2 * y + 1));
+                }
+            cur = std::move(next);
+        }
+    }
+
+    /// Texels per metre at level 0.
+    [[nodiscard]] float texels_per_m() const noexcept { return texels_per_m_; }
+
+    /// Trilinear sample at surface coordinates (x_m, y_m) in metres (any value: the tile wraps),
+    /// for a pixel whose footprint is sqrt(`footprint_sq`) level-0 texels wide (the square is
+    /// what the renderer has without a square root).
+    [[nodiscard]] float sample(float x_m, float y_m, float footprint_sq) const noexcept {
+        // log2 of the footprint from the float's exponent and mantissa (linear in the mantissa:
+        // within 0.09 of the true value, smooth enough to blend levels), halved for the square.
+        const float r = std::max(footprint_sq, 1e-12f);
+        const auto bits = std::bit_cast<std::uint32_t>(r);
+        const float lod = 0.5f * (static_cast<float>(static_cast<int>(bits >> 23) - 127) +
+                                  static_cast<float>(bits & 0x7fffffu) * (1.0f / 8388608.0f));
+        if (lod <= 0.0f) return bilinear(0, x_m * texels_per_m_, y_m * texels_per_m_);
+        if (lod >= static_cast<float>(kTileLevels - 1)) {
+            const float s = texels_per_m_ / static_cast<float>(1 << (kTileLevels - 1));
+            return bilinear(kTileLevels - 1, x_m * s, y_m * s);
+        }
+        const int l = static_cast<int>(lod);
+        const float f = lod - static_cast<float>(l);
+        const float s0 = texels_per_m_ / static_cast<float>(1 << l);
+        // Blend two levels only in the middle of the transition: a third of the cost of full
+        // trilinear filtering, and still no visible band where the level changes.
+        if (f < 0.2f) return bilinear(l, x_m * s0, y_m * s0);
+        if (f > 0.8f) return bilinear(l + 1, x_m * s0 * 0.5f, y_m * s0 * 0.5f);
+        const float w = (f - 0.2f) * (1.0f / 0.6f);
+        const float a = bilinear(l, x_m * s0, y_m * s0);
+        const float b = bilinear(l + 1, x_m * s0 * 0.5f, y_m * s0 * 0.5f);
+        return a + w * (b - a);
+    }
+
+private:
+    [[nodiscard, gnu::always_inline]] inline float bilinear(int level, float x, float y) const noexcept {
+        const int n = kTileSize >> level;
+        const int mask = n - 1;
+        // Surface coordinates are kept within a few tiles of 0 by the scene (tile-reduced origins),
+        // so an offset of 1024 tiles makes them positive and truncation is a floor.
+        const float bias = static_cast<float>(1024 * n);
+        const float xs = x - 0.5f + bias, ys = y - 0.5f + bias;
+        const int xi = static_cast<int>(xs), yi = static_cast<int>(ys);
+        const float fx = xs - static_cast<float>(xi), fy = ys - static_cast<float>(yi);
+        const std::uint8_t* t = levels_[static_cast<std::size_t>(level)].data();
+        const int x0 = xi & mask, x1 = (xi + 1) & mask, y0 = (yi & mask) * n, y1 = ((yi + 1) & mask) * n;
+        const float top = static_cast<float>(t[y0 + x0]) + fx * (static_cast<float>(t[y0 + x1]) - static_cast<float>(t[y0 + x0]));
+        const float bot = static_cast<float>(t[y1 + x0]) + fx * (static_cast<float>(t[y1 + x1]) - static_cast<float>(t[y1 + x0]));
+        return top + fy * (bot - top);
+    }
+
+    float texels_per_m_;
+    std::array<std::vector<std::uint8_t>, kTileLevels> levels_;
+};
+
+namespace detail {
+
+/// Periodic value noise on a `cells` x `cells` lattice over the tile, smoothstep-interpolated, in [-1, 1].
+inline void add_value_noise(std::vector<float>& tile, Rng& rng, int cells, float amplitude) {
+    std::vector<float> lattice(static_cast<std::size_t>(cells) * static_cast<std::size_t>(cells));
+    for (auto& v : lattice) v = static_cast<float>(rng.uniform(-1.0, 1.0));
+    const float scale = static_cast<float>(cells) / kTileSize;
+    for (int y = 0; y < kTileSize; ++y)
+        for (int x = 0; x < kTileSize; ++x) {
+            const float fx = x * scale, fy = y * scale;
+            const int x0 = static_cast<int>(fx), y0 = static_cast<int>(fy);
+            float ax = fx - x0, ay = fy - y0;
+            ax = ax * ax * (3 - 2 * ax), ay = ay * ay * (3 - 2 * ay);
+            auto l = [&](int xx, int yy) { return lattice[static_cast<std::size_t>((yy % cells) * cells + (xx % cells))]; };
+            const float top = l(x0, y0) + ax * (l(x0 + 1, y0) - l(x0, y0));
+            const float bot = l(x0, y0 + 1) + ax * (l(x0 + 1, y0 + 1) - l(x0, y0 + 1));
+            tile[static_cast<std::size_t>(y * kTileSize + x)] += amplitude * (top + ay * (bot - top));
+        }
+}
+
+/// Octaves of value noise from `first_cells` up to the texel scale, amplitude falling by `gain` per octave.
+inline void add_octaves(std::vector<float>& tile, Rng& rng, int first_cells, float amplitude, float gain) {
+    for (int cells = first_cells; cells <= kTileSize; cells *= 2, amplitude *= gain) add_value_noise(tile, rng, cells, amplitude);
+}
+
+/// Sets the periodic rectangle [x0, x0 + w) x [y0, y0 + h) (texels, wrapping) to `value`.
+inline void fill_rect(std::vector<float>& tile, int x0, int y0, int w, int h, float value, bool add = false) {
+    for (int y = y0; y < y0 + h; ++y)
+        for (int x = x0; x < x0 + w; ++x) {
+            float& t = tile[static_cast<std::size_t>(((y + kTileSize) % kTileSize) * kTileSize + (x + kTileSize) % kTileSize)];
+            t = add ? t + value : value;
+        }
+}
+
+/// Adds `count` soft-edged discs of random radius in [r0, r1] texels and tone in [-amp, amp].
+inline void add_blobs(std::vector<float>& tile, Rng& rng, int count, float r0, float r1, float amp) {
+    for (int i = 0; i < count; ++i) {
+        const float cx = static_cast<float>(rng.uniform(0, kTileSize)), cy = static_cast<float>(rng.uniform(0, kTileSize));
+        const float r = static_cast<float>(rng.uniform(r0, r1)), tone = static_cast<float>(rng.uniform(-amp, amp));
+        const int ri = static_cast<int>(r) + 2;
+        for (int dy = -ri; dy <= ri; ++dy)
+            for (int dx = -ri; dx <= ri; ++dx) {
+                const float d = std::sqrt(static_cast<float>(dx * dx + dy * dy));
+                const float w = std::clamp(r + 0.5f - d, 0.0f, 1.0f);
+                if (w <= 0) continue;
+                const int x = (static_cast<int>(cx) + dx + kTileSize) % kTileSize, y = (static_cast<int>(cy) + dy + kTileSize) % kTileSize;
+                tile[static_cast<std::size_t>(y * kTileSize + x)] += w * tone;
+            }
+    }
+}
+
+/// Reflections in a glass rectangle: a few light diagonal streaks.
+inline void add_glass_streaks(std::vector<float>& tile, Rng& rng, int x0, int y0, int w, int h) {
+    const int streaks = 1 + static_cast<int>(rng.uniform_index(3));
+    for (int s = 0; s < streaks; ++s) {
+        const float pos = static_cast<float>(rng.uniform(0, w)), width = static_cast<float>(rng.uniform(2, 7));
+        const float tone = static_cast<float>(rng.uniform(30, 90));
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                if (std::abs(static_cast<float>(x) - pos - 0.5f * static_cast<float>(y)) < width)
+                    tile[static_cast<std::size_t>(((y0 + y) % kTileSize) * kTileSize + (x0 + x) % kTileSize)] += tone;
+    }
+}
+
+/// Windows on a facade tile: `columns` x `rows` per tile, each w x h texels with a light frame.
+inline void add_windows(std::vector<float>& tile, Rng& rng, int columns, int rows, int w, int h, int sill_y, bool cross) {
+    const int cw = kTileSize / columns, rh = kTileSize / rows;
+    for (int r = 0; r < rows; ++r)
+        for (int c = 0; c < columns; ++c) {
+            const int x0 = c * cw + (cw - w) / 2, y0 = r * rh + sill_y;
+            fill_rect(tile, x0 - 3, y0 - 3, w + 6, h + 6, 225.0f);
+            const float glass = static_cast<float>(rng.uniform(25, 80));
+            fill_rect(tile, x0, y0, w, h, glass);
+            add_glass_streaks(tile, rng, x0, y0, w, h);
+            if (cross) {
+                fill_rect(tile, x0 + w / 2 - 1, y0, 3, h, 210.0f);
+                fill_rect(tile, x0, y0 + (2 * h) / 3, w, 3, 210.0f);
+            }
+            fill_rect(tile, x0 - 5, y0 - 7, w + 10, 4, 240.0f);  // sill
+        }
+}
+
+}  // namespace detail
+
+/// The tiles of every material, built from `seed`.
+class TextureBank {
+public:
+    explicit TextureBank(std::uint64_t seed) {
+        using namespace detail;
+        tiles_.reserve(kMaterialCount);
+        for (int m = 0; m < kMaterialCount; ++m) {
+            Rng rng(seed * 1315423911ULL + static_cast<std::uint64_t>(m) * 2654435761ULL + 17);
+            std::vector<float> t(static_cast<std::size_t>(kTileSize) * kTileSize, 0.0f);
+            switch (static_cast<Material>(m)) {
+                case Material::Asphalt:
+                    std::fill(t.begin(), t.end(), 92.0f);
+                    add_octaves(t, rng, 4, 10.0f, 1.25f);
+                    add_blobs(t, rng, 900, 0.6f, 2.2f, 45.0f);
+                    break;
+                case Material::Paving: {
+                    std::fill(t.begin(), t.end(), 150.0f);
+                    for (int by = 0; by < 4; ++by)
+                        for (int bx = 0; bx < 4; ++bx)
+                            fill_rect(t, bx * 64 + (by % 2) * 32, by * 64, 64, 64, static_cast<float>(rng.uniform(-22, 22)), true);
+                    for (int k = 0; k < 4; ++k) {
+                        fill_rect(t, 0, k * 64, kTileSize, 3, -60.0f, true);
+                        for (int j = 0; j < 4; ++j) fill_rect(t, j * 64 + (k % 2) * 32, k * 64, 3, 64, -60.0f, true);
+                    }
+                    add_octaves(t, rng, 8, 6.0f, 1.2f);
+                    add_blobs(t, rng, 150, 1.0f, 4.0f, 30.0f);
+                    break;
+                }
+                case Material::Marking:
+                    std::fill(t.begin(), t.end(), 205.0f);
+                    add_octaves(t, rng, 8, 6.0f, 1.0f);
+                    add_blobs(t, rng, 60, 2.0f, 9.0f, 40.0f);
+                    break;
+                case Material::Kerb:
+                    std::fill(t.begin(), t.end(), 165.0f);
+                    for (int k = 0; k < 2; ++k) fill_rect(t, k * 128, 0, 3, kTileSize, -70.0f, true);
+                    add_octaves(t, rng, 8, 9.0f, 1.1f);
+                    add_blobs(t, rng, 120, 1.0f, 3.0f, 35.0f);
+                    break;
+                case Material::Brick:
+                    std::fill(t.begin(), t.end(), 120.0f);
+                    for (int row = 0; row < kTileSize / 4; ++row)
+                        for (int b = 0; b < kTileSize / 10 + 1; ++b) {
+                            fill_rect(t, b * 10 + (row % 2) * 5, row * 4, 9, 3, static_cast<float>(rng.uniform(-25, 25)), true);
+                        }
+                    add_octaves(t, rng, 4, 12.0f, 0.9f);
+                    add_windows(t, rng, 2, 2, 52, 64, 30, false);
+                    break;
+                case Material::Plaster:
+                    std::fill(t.begin(), t.end(), 175.0f);
+                    add_octaves(t, rng, 4, 14.0f, 0.8f);
+                    add_blobs(t, rng, 40, 3.0f, 12.0f, 25.0f);
+                    add_windows(t, rng, 2, 2, 40, 74, 24, true);
+                    break;
+                case Material::Shopfront:
+                    std::fill(t.begin(), t.end(), 140.0f);
+                    add_octaves(t, rng, 4, 12.0f, 0.9f);
+                    fill_rect(t, 10, 6, 236, 78, 55.0f);  // display window, lower 2 m
+                    add_glass_streaks(t, rng, 10, 6, 236, 78);
+                    for (int k = 0; k < 5; ++k)  // sign lettering blocks
+                        fill_rect(t, 20 + k * 44, 92, 30, 14, static_cast<float>(rng.uniform(20, 250)));
+                    add_windows(t, rng, 3, 1, 44, 60, 140, true);
+                    break;
+                case Material::CarBody:
+                    std::fill(t.begin(), t.end(), 150.0f);
+                    add_octaves(t, rng, 4, 10.0f, 1.0f);
+                    add_blobs(t, rng, 140, 2.0f, 12.0f, 55.0f);
+                    for (int k = 0; k < 4; ++k) fill_rect(t, k * 64, 0, 2, kTileSize, -50.0f, true);  // panel seams
+                    break;
+                case Material::Glass:
+                    std::fill(t.begin(), t.end(), 45.0f);
+                    add_octaves(t, rng, 4, 8.0f, 1.0f);
+                    for (int k = 0; k < 6; ++k) add_glass_streaks(t, rng, k * 43, 0, 40, kTileSize);
+                    break;
+                case Material::Foliage:
+                    std::fill(t.begin(), t.end(), 85.0f);
+                    add_octaves(t, rng, 4, 15.0f, 0.9f);
+                    add_blobs(t, rng, 1400, 1.0f, 4.5f, 60.0f);
+                    break;
+                case Material::Bark:
+                    std::fill(t.begin(), t.end(), 90.0f);
+                    for (int x = 0; x < kTileSize; x += 6) fill_rect(t, x, 0, 2, kTileSize, static_cast<float>(rng.uniform(-35, 35)), true);
+                    add_octaves(t, rng, 8, 10.0f, 1.0f);
+                    add_blobs(t, rng, 80, 2.0f, 6.0f, 40.0f);
+                    break;
+                case Material::Cloth:
+                    std::fill(t.begin(), t.end(), 110.0f);
+                    for (int y = 0; y < kTileSize; y += 32) fill_rect(t, 0, y, kTileSize, 12, static_cast<float>(rng.uniform(-60, 60)), true);
+                    add_octaves(t, rng, 8, 12.0f, 1.0f);
+                    add_blobs(t, rng, 60, 4.0f, 16.0f, 60.0f);
+                    break;
+                case Material::Metal:
+                    std::fill(t.begin(), t.end(), 185.0f);
+                    add_octaves(t, rng, 4, 8.0f, 1.0f);
+                    fill_rect(t, 0, 44, kTileSize, 60, 50.0f);  // window band 1.1 - 2.6 m
+                    add_glass_streaks(t, rng, 0, 44, kTileSize, 60);
+                    for (int k = 0; k < 4; ++k) fill_rect(t, k * 60, 44, 5, 60, 200.0f);  // window pillars
+                    add_blobs(t, rng, 50, 3.0f, 14.0f, 60.0f);
+                    fill_rect(t, 0, 12, kTileSize, 4, 60.0f);  // trim line
+                    break;
+                case Material::Count: break;
+            }
+            tiles_.emplace_back(t, tile_metres(static_cast<Material>(m)));
+        }
+    }
+
+    /// The tile of material `m`.
+    [[nodiscard]] const TextureTile& tile(Material m) const noexcept { return tiles_[static_cast<std::size_t>(m)]; }
+
+private:
+    std::vector<TextureTile> tiles_;
+};
+
+}  // namespace mlpslam::sim
