@@ -104,10 +104,10 @@ TEST_CASE("stereo and mono residual Jacobians match central finite differences",
     const double h = 1e-6;
     for (const Correspondence& c : scene.points) {
         const RigidMotion t = mlpslam::test::random_motion(rng, 1.0, 0.1);
-        Eigen::Vector3d r3;
-        StereoJacobian js;
-        Eigen::Vector2d r2;
-        MonoJacobian jm;
+        Eigen::Vector3d r3 = Eigen::Vector3d::Zero();
+        StereoJacobian js = StereoJacobian::Zero();
+        Eigen::Vector2d r2 = Eigen::Vector2d::Zero();
+        MonoJacobian jm = MonoJacobian::Zero();
         const double ur = c.u2 - 5.0;
         const Eigen::Vector3d x = previous_point(cam, c);
         if (!stereo_residual(cam, t, x, c.u2, c.v2, ur, r3, &js)) continue;
@@ -116,8 +116,8 @@ TEST_CASE("stereo and mono residual Jacobians match central finite differences",
         for (int k = 0; k < 6; ++k) {
             Twist d = Twist::Zero();
             d(k) = h;
-            Eigen::Vector3d plus3, minus3;
-            Eigen::Vector2d plus2, minus2;
+            Eigen::Vector3d plus3 = Eigen::Vector3d::Zero(), minus3 = Eigen::Vector3d::Zero();
+            Eigen::Vector2d plus2 = Eigen::Vector2d::Zero(), minus2 = Eigen::Vector2d::Zero();
             REQUIRE(stereo_residual(cam, left_perturbed(d, t), x, c.u2, c.v2, ur, plus3));
             REQUIRE(stereo_residual(cam, left_perturbed(-d, t), x, c.u2, c.v2, ur, minus3));
             REQUIRE(mono_residual(cam, left_perturbed(d, t), x, c.u2, c.v2, plus2));
