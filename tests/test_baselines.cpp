@@ -6,9 +6,14 @@
 #include <catch2/catch.hpp>
 #include <mlpslam/baselines.hpp>
 #include <mlpslam/concepts.hpp>
+#include <mlpslam/classifier.hpp>
 #include <mlpslam/dataset.hpp>
+#include <mlpslam/eval/dataset_batch.hpp>
 #include <mlpslam/metrics.hpp>
+#include <mlpslam/point_batch.hpp>
+#include <mlpslam/random.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -16,7 +21,9 @@ using namespace mlpslam;
 
 static_assert(ScoringClassifier<EpipolarOnly>);
 static_assert(ScoringClassifier<PointSlotLike>);
-static_assert(ScoringClassifier<CfpLike>);
+static_assert(ScoringBatchClassifier<EpipolarOnly> && FittableClassifier<EpipolarOnly>);
+static_assert(ScoringBatchClassifier<PointSlotLike> && FittableClassifier<PointSlotLike>);
+static_assert(ScoringBatchClassifier<CfpLike> && FittableClassifier<CfpLike>);
 
 TEST_CASE("threshold sweep separates a clean case exactly", "[baselines][threshold]") {
     const std::vector<float> v{4, 1, 3, 2};
@@ -284,22 +291,56 @@ TEST_CASE("rule fits are identical for a fixed seed", "[baselines][synthetic]") 
     CHECK(test_accuracy(s1, a) == test_accuracy(s2, b));
 }
 
-TEST_CASE("CfpLike concept form uses the bound context", "[baselines][cfp]") {
+TEST_CASE("CfpLike on a PointBatch clusters the whole boxes, also for a subset", "[baselines][cfp]") {
     const Parts p = synthetic_parts(5);
     const BoxGroups groups = box_groups(p.ds);
-    std::vector<std::size_t> all(p.ds.size());
-    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-    FeatureBatch f;
-    p.ds.error_features(all, f);
+    const PointBatch all = make_point_batch(p.ds);
+    REQUIRE(all.has_box_context);
     CfpLike cfp(error_scaling(FeatureScaling::Log1p), {}, 20.0, 0.0);
-    std::vector<std::uint8_t> direct(all.size()), bound(all.size()), mask(all.size());
-    cfp.classify(f.view(), groups.view(), direct);
-    cfp.bind_context(groups.view());
-    cfp.classify(f.view(), std::span<std::uint8_t>(bound));
-    CHECK(direct == bound);
+    // the whole file: the batch form equals the BoxContext form
+    std::vector<std::uint8_t> direct(all.size()), batch_labels(all.size()), mask(all.size());
+    cfp.classify(all.errors.view(), groups.view(), direct);
+    cfp.classify(all, batch_labels);
+    CHECK(direct == batch_labels);
     cfp.object_mask(groups.view(), mask);
     std::size_t background = 0;
     for (auto m : mask) background += m == 0;
     CHECK(background > 0);
     CHECK(background < all.size() / 2);
+    // a test part: its points are judged against the clustering of their whole boxes
+    PointBatch test;
+    PointBatchBuilder{}.select(all, p.split.test, test);
+    std::vector<std::uint8_t> test_mask, expected;
+    cfp.object_mask(test, test_mask);
+    for (auto r : p.split.test) expected.push_back(mask[r]);
+    CHECK(test_mask == expected);
+    // no box context: the rule alone
+    PointBatch plain;
+    PointBatchBuilder{}.build(all.errors.view(), {}, all.depth_m, {}, {}, plain);
+    cfp.object_mask(plain, test_mask);
+    CHECK(std::count(test_mask.begin(), test_mask.end(), std::uint8_t{1}) == static_cast<std::ptrdiff_t>(all.size()));
+    Rng rng(1);
+    CHECK_THROWS_AS(cfp.fit(plain, p.ds.labels(), plain, p.ds.labels(), rng), InvalidArgument);
+}
+
+TEST_CASE("CfpLike::fit searches the clustering grid by training accuracy", "[baselines][cfp]") {
+    const Parts p = synthetic_parts(5);
+    const PointBatch all = make_point_batch(p.ds);
+    PointBatch train;
+    PointBatchBuilder{}.select(all, p.split.train, train);
+    CfpLike cfp(error_scaling(FeatureScaling::Log1p));
+    Rng rng(3);
+    cfp.fit(train, p.train_labels, train, p.train_labels, rng);
+    // no grid cell beats the chosen one on the training part
+    for (double eps : cfp.fit_grid().eps_m)
+        for (std::size_t min_pts : cfp.fit_grid().min_pts) {
+            CfpLike other(error_scaling(FeatureScaling::Log1p), CfpLikeConfig{eps, min_pts, 0.5, CfpCombine::And});
+            std::vector<std::uint8_t> mask;
+            other.object_mask(train, mask);
+            CHECK(other.fit_thresholds(train.errors.view(), mask, p.train_labels) <= cfp.train_accuracy());
+        }
+    const auto params = cfp.params();
+    REQUIRE(params.size() == 9);
+    CHECK(params[0].name == "eps_m");
+    CHECK(std::get<double>(params[0].value) == cfp.config().eps_m);
 }

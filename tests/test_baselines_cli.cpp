@@ -157,6 +157,49 @@ TEST_CASE("classify-eval --seeds gives mean and std; filters and generalisation 
     CHECK(h.out.find("60.10") != std::string::npos);
 }
 
+TEST_CASE("classify-eval --no-timings: two runs compare byte for byte", "[baselines][cli]") {
+    TempDir dir;
+    const auto csv = write_synthetic(dir, "syn.csv", 4, 6);
+    const std::vector<std::string> args{"classify-eval", "--data",  csv,      "--seeds", "2", "--methods",
+                                        "mlp,mlp+,pointslot,cfp,epipolar", "--mlp-hidden", "8", "--no-timings"};
+    for (const bool json : {true, false}) {
+        auto with = args;
+        if (json) with.push_back("--json");
+        const auto a = run(with), b = run(with);
+        INFO(a.err);
+        REQUIRE(a.status == 0);
+        REQUIRE(b.status == 0);
+        CHECK(a.out == b.out);
+        CHECK(a.out.find("us_per_1k") == std::string::npos);
+        CHECK(a.out.find("fit_s") == std::string::npos);
+    }
+    // with timings the same metrics, plus the times
+    auto timed = args;
+    timed.pop_back();
+    timed.push_back("--json");
+    auto untimed = args;
+    untimed.push_back("--json");
+    const auto t = nlohmann::json::parse(run(timed).out), u = nlohmann::json::parse(run(untimed).out);
+    for (std::size_t m = 0; m < t["methods"].size(); ++m) {
+        CHECK(t["methods"][m]["f1"] == u["methods"][m]["f1"]);
+        CHECK(t["methods"][m].contains("us_per_1k"));
+    }
+}
+
+TEST_CASE("classify-eval refuses NaN and out-of-range numbers, and widths beyond the limits", "[baselines][cli]") {
+    TempDir dir;
+    const auto csv = write_synthetic(dir, "syn.csv", 4, 3);
+    for (const char* bad : {"nan", "-1", "inf"}) {
+        const auto r = run({"classify-eval", "--data", csv, "--methods", "pointslot", "--min-motion-px", bad});
+        INFO(bad << ": " << r.err);
+        CHECK(r.status == 2);
+        CHECK_THAT(r.err, Catch::Contains("min-motion-px"));
+    }
+    const auto wide = run({"classify-eval", "--data", csv, "--methods", "mlp", "--mlp-hidden", "100000"});
+    CHECK(wide.status == 2);
+    CHECK_THAT(wide.err, Catch::Contains("4096"));
+}
+
 TEST_CASE("classify-eval: bad input exits 2 with a message", "[baselines][cli]") {
     TempDir dir;
     // a CSV with only the paper's eleven columns

@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 #include <mlpslam/box_context.hpp>
 #include <mlpslam/depth_filter.hpp>
+#include <mlpslam/eval/dataset_batch.hpp>
 #include <mlpslam/random.hpp>
 
 #include <cmath>

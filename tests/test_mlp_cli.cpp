@@ -17,9 +17,10 @@ using namespace mlpslam;
 
 namespace {
 
-LabelledDataset toy_csv_dataset(std::size_t count, std::uint64_t seed) {
+LabelledDataset toy_csv_dataset(std::size_t count, std::uint64_t seed, bool with_track = false) {
     const auto s = test::noisy_toy_set(count, seed);
     LabelledDataset ds;
+    if (with_track) ds.extra_columns = {"track"};
     for (std::size_t i = 0; i < count; ++i) {
         LabelledPoint p;
         p.u1 = static_cast<float>(i % 1000);
@@ -33,7 +34,10 @@ LabelledDataset toy_csv_dataset(std::size_t count, std::uint64_t seed) {
         p.e_intensity = s.x(kIntensityFeature, i);
         p.e_epipolar_px = s.x(kEpipolarFeature, i);
         p.e_reprojection_px2 = s.x(kReprojectionFeature, i);
-        ds.append(p);
+        p.z1 = 10.0f + static_cast<float>(i % 7) + (p.label ? 0.0f : 3.0f * static_cast<float>(i % 3));
+        p.id2 = static_cast<int>(i / 40) + 1;
+        if (with_track) ds.append(p, std::vector<std::string>{std::to_string(i % 4)});
+        else ds.append(p);
     }
     return ds;
 }
@@ -100,5 +104,75 @@ TEST_CASE("mlpslam train and predict", "[mlp][cli]") {
     CHECK(run_cli({"predict", "--model", (dir / "bad.txt").string(), "--data", csv}, out, err) == 2);
     CHECK_THAT(err, Catch::Contains("bad.txt:3"));
     CHECK(run_cli({"train", "--data", csv, "--out", model, "--preset", "fast"}, out, err) == 2);
+    std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("mlpslam train --context-features saves an mlp+ model; predict reads its inputs back", "[mlp][cli]") {
+    const auto dir = std::filesystem::temp_directory_path() / "mlpslam_test_mlp_cli_plus";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    const std::string csv = (dir / "toy.csv").string(), plain = (dir / "plain.csv").string(),
+                      model = (dir / "plus.txt").string();
+    write_labelled_csv(csv, toy_csv_dataset(800, 9, true));
+    write_labelled_csv(plain, toy_csv_dataset(800, 9, false));
+    std::string out, err;
+    REQUIRE(run_cli({"train", "--data", csv, "--out", model, "--hidden", "8", "--epochs", "5", "--context-features",
+                     "depth_z,box_u", "--json"},
+                    out, err) == 0);
+    CHECK(nlohmann::json::parse(out)["inputs"] == nlohmann::json({"e_I", "e_D", "e_Re", "depth_z", "box_u"}));
+    const MlpModel m = load_mlp(model);
+    CHECK(m.inputs == std::vector<std::string>{"e_I", "e_D", "e_Re", "depth_z", "box_u"});
+    REQUIRE(run_cli({"predict", "--model", model, "--data", csv, "--json"}, out, err) == 0);
+    CHECK(nlohmann::json::parse(out)["inputs"].size() == 5);
+    // a CSV without the track column lacks depth_z: refused before any work, naming the input and the file
+    const std::string pred = (dir / "pred.csv").string();
+    CHECK(run_cli({"predict", "--model", model, "--data", plain, "--out", pred}, out, err) == 2);
+    CHECK_THAT(err, Catch::Contains("'depth_z'") && Catch::Contains("plain.csv"));
+    CHECK_FALSE(std::filesystem::exists(pred));
+    // train refuses --context-features on a CSV without track
+    CHECK(run_cli({"train", "--data", plain, "--out", model, "--context-features", "depth_z"}, out, err) == 2);
+    CHECK_THAT(err, Catch::Contains("track"));
+    std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("mlpslam train and predict refuse bad options and models before any work", "[mlp][cli]") {
+    const auto dir = std::filesystem::temp_directory_path() / "mlpslam_test_mlp_cli_bad";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    const std::string csv = (dir / "toy.csv").string(), model = (dir / "m.txt").string();
+    write_labelled_csv(csv, toy_csv_dataset(400, 3));
+    std::string out, err;
+    // an output folder that does not exist: nothing written, not even the model
+    CHECK(run_cli({"train", "--data", csv, "--out", model, "--epochs", "2", "--curves", "/nonexistent/c.csv"}, out, err) == 2);
+    CHECK_THAT(err, Catch::Contains("/nonexistent/c.csv"));
+    CHECK_FALSE(std::filesystem::exists(model));
+    // --epochs 0 is refused, not read as "the preset's"
+    CHECK(run_cli({"train", "--data", csv, "--out", model, "--epochs", "0"}, out, err) == 2);
+    CHECK_THAT(err, Catch::Contains("--epochs"));
+    // widths beyond the limits: a clear message, never bad_alloc, and no model its reader refuses
+    CHECK(run_cli({"train", "--data", csv, "--out", model, "--hidden", "100000,100000"}, out, err) == 2);
+    CHECK_THAT(err, Catch::Contains("--hidden") && Catch::Contains("4096"));
+    CHECK(run_cli({"train", "--data", csv, "--out", model, "--hidden", "1,1,1,1,1,1,1,1,1,1,1,1,1,1,1,1"}, out, err) == 2);
+    CHECK_FALSE(std::filesystem::exists(model));
+    // a version-1 model with 4 inputs on a three-error CSV: refused, naming the input
+    {
+        std::ofstream f(dir / "dims4.txt");
+        f << "mlpslam-mlp 1\ndims 4\nscaling raw raw raw raw\nmean 0 0 0 0\nstd 1 1 1 1\ntrained_on x\nlayers 1\n"
+             "layer 4 2\n1 0 0 0\n0 1 0 0\nbias 0 0\nend\n";
+    }
+    CHECK(run_cli({"predict", "--model", (dir / "dims4.txt").string(), "--data", csv, "--json"}, out, err) == 2);
+    CHECK_THAT(err, Catch::Contains("'input4'") && Catch::Contains("dims4.txt"));
+    CHECK(out.empty());
+    // a model with a non-UTF-8 trained_on prints valid JSON
+    REQUIRE(run_cli({"train", "--data", csv, "--out", model, "--epochs", "2", "--hidden", "4"}, out, err) == 0);
+    {
+        std::ifstream in(model);
+        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        const auto at = text.find("trained_on ");
+        text.insert(at + 11, "\xFF\xC3 ");
+        std::ofstream(model) << text;
+    }
+    REQUIRE(run_cli({"predict", "--model", model, "--data", csv, "--json"}, out, err) == 0);
+    CHECK_NOTHROW(nlohmann::json::parse(out));
     std::filesystem::remove_all(dir);
 }

@@ -5,11 +5,10 @@
 /// errors (`mlp+`): the depth z-score the DepthFilter looks at, its robust (median/MAD) variant,
 /// the position inside the box, the depth itself and the number of points in the box.
 ///
-/// The same numbers come from a labelled dataset (rows grouped by (id2, track)) and from a live
-/// frame (DepthFilter's assignment and BoxDepthStats), so a model trained on the CSV can be fed by
-/// the pipeline.
+/// The same numbers come from any grouping (a labelled dataset's rows grouped by (id2, track):
+/// eval/dataset_batch.hpp) and from a live frame (DepthFilter's assignment and BoxDepthStats), so
+/// a model trained on the CSV can be fed by the pipeline. Nothing here reads files.
 
-#include <mlpslam/dataset.hpp>
 #include <mlpslam/depth_filter.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/features.hpp>
@@ -21,7 +20,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
-#include <map>
 #include <span>
 #include <string>
 #include <string_view>
@@ -55,28 +53,6 @@ namespace detail {
     return z > 0.0f && z < std::numeric_limits<float>::infinity();
 }
 }  // namespace detail
-
-/// Groups a labelled dataset's rows by (id2, track): the points of one box in one frame. The
-/// depth is z1, the depth the errors were computed with (and the one DepthFilter uses).
-/// @throws DataError naming the file when it has no `track` column (the grouping needs it).
-[[nodiscard]] inline BoxGroups box_groups(const LabelledDataset& ds) {
-    const auto track = ds.extra_index("track");
-    if (!track)
-        throw DataError(ds.source, 0,
-                        "no column named 'track': box grouping (cfp, mlp+) needs the box's track id per row");
-    BoxGroups g;
-    g.group.resize(ds.size());
-    g.depth_m.resize(ds.size());
-    std::map<std::pair<int, std::string_view>, std::uint32_t> ids;
-    for (std::size_t r = 0; r < ds.size(); ++r) {
-        const auto [it, inserted] =
-            ids.try_emplace({ds.rows[r].id2, ds.extra(r, *track)}, static_cast<std::uint32_t>(ids.size()));
-        g.group[r] = it->second;
-        g.depth_m[r] = ds.rows[r].z1;
-    }
-    g.group_count = ids.size();
-    return g;
-}
 
 /// The box-context features, in the order of their rows.
 enum class BoxContextFeature : std::uint8_t {
@@ -280,17 +256,6 @@ private:
     std::vector<std::uint32_t> group_;
     std::vector<float> depth_in_, u_in_, v_in_;
 };
-
-/// The box-context rows of every row of a dataset, grouped by (id2, track).
-/// @throws DataError as box_groups().
-[[nodiscard]] inline FeatureBatch box_context_features(const LabelledDataset& ds) {
-    const BoxGroups groups = box_groups(ds);
-    std::vector<float> u2(ds.size()), v2(ds.size());
-    for (std::size_t r = 0; r < ds.size(); ++r) u2[r] = ds.rows[r].u2, v2[r] = ds.rows[r].v2;
-    FeatureBatch out;
-    BoxContextFeatures{}.compute(groups.view(), u2, v2, out);
-    return out;
-}
 
 /// The columns `points` of `in` (every row), in that order, into `out`.
 /// @throws InvalidArgument for an index out of range.

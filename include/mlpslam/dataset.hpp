@@ -31,6 +31,17 @@ namespace mlpslam {
 inline constexpr std::array<std::string_view, 11> kLabelledCsvColumns{
     "u1", "v1", "z1", "id1", "u2", "v2", "id2", "class", "e_I", "e_Re", "e_D"};
 
+/// Names of the optional extra columns that mlpslam writes (`mlpslam label`) and reads
+/// (box grouping, filters): defined here once.
+inline constexpr std::string_view kTrackColumn = "track";          ///< the box's track id: rows grouped by (id2, track)
+inline constexpr std::string_view kObjectColumn = "object";        ///< the object's class name
+inline constexpr std::string_view kAmbiguousColumn = "ambiguous";  ///< 1 in the uncertain shell of a box
+inline constexpr std::string_view kMotionPxColumn = "motion_px";   ///< image motion of the point by its object's own motion
+inline constexpr std::string_view kInObjectColumn = "in_object";   ///< 1 inside the object's 3-D box
+/// The extra columns the labelled-dataset builder writes after the paper's eleven, in order.
+inline constexpr std::array<std::string_view, 5> kLabelExtraColumns{kTrackColumn, kObjectColumn, kAmbiguousColumn,
+                                                                    kMotionPxColumn, kInObjectColumn};
+
 /// One row of the paper's eleven columns.
 struct LabelledPoint {
     float u1 = 0, v1 = 0;      ///< pixel in frame id1

@@ -2,8 +2,9 @@
 /// @file mlp_io.hpp
 /// The MLP weights file: small, versioned, human-readable text.
 ///
-///     mlpslam-mlp 1
+///     mlpslam-mlp 2
 ///     dims 3
+///     inputs e_I e_D e_Re  <- what each input row is (classifier_inputs.hpp), in order
 ///     scaling log1p raw log1p
 ///     mean 2.1 0.43 1.7
 ///     std 1.9 0.61 1.2
@@ -17,12 +18,18 @@
 ///     ...
 ///     end
 ///
-/// Numbers are written in the shortest form that reads back to the same float, so save then load
-/// is exact. Lines starting with '#' and blank lines are ignored. trained_on is one line of free
-/// text (line breaks in it are written as spaces). scripts/export_torch.py writes the same format.
+/// An mlp+ model names its box-context inputs after the errors (`inputs e_I e_D e_Re depth_z
+/// box_u`), each with its scaling, mean and std in the same column. Version 1 (no `inputs` line)
+/// still loads: its inputs are e_I, e_D, e_Re (then input4, ... for a wider file, which no batch
+/// provides). Numbers are written in the shortest form that reads back to the same float, so save
+/// then load is exact. Lines starting with '#' and blank lines are ignored. trained_on is one line
+/// of free text (line breaks in it are written as spaces; bytes that are not UTF-8 are replaced by
+/// U+FFFD on write and on read, so the text is always valid UTF-8). scripts/export_torch.py
+/// writes the same format.
 
 #include <mlpslam/atomic_file.hpp>
 #include <mlpslam/error.hpp>
+#include <mlpslam/limits.hpp>
 #include <mlpslam/mlp/model.hpp>
 #include <mlpslam/normalization.hpp>
 
@@ -41,10 +48,48 @@ namespace mlpslam {
 
 /// The first line of every weights file, without the version number.
 inline constexpr std::string_view kMlpFileMagic = "mlpslam-mlp";
-/// The version this library writes and reads.
-inline constexpr int kMlpFileVersion = 1;
+/// The version this library writes (it reads 1 and 2).
+inline constexpr int kMlpFileVersion = 2;
 
 namespace detail {
+
+/// `text` with every byte sequence that is not well-formed UTF-8 replaced by U+FFFD and control
+/// characters (line breaks, tabs, ...) by spaces.
+[[nodiscard]] inline std::string printable_utf8(std::string_view text) {
+    std::string out;
+    out.reserve(text.size());
+    const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+    const std::size_t n = text.size();
+    for (std::size_t i = 0; i < n;) {
+        const unsigned char c = p[i];
+        std::size_t len = 0;
+        unsigned lo = 0x80, hi = 0xBF;  // allowed range of the second byte
+        if (c < 0x80) len = 1;
+        else if (c >= 0xC2 && c <= 0xDF) len = 2;
+        else if (c == 0xE0) len = 3, lo = 0xA0;
+        else if ((c >= 0xE1 && c <= 0xEC) || c == 0xEE || c == 0xEF) len = 3;
+        else if (c == 0xED) len = 3, hi = 0x9F;
+        else if (c == 0xF0) len = 4, lo = 0x90;
+        else if (c >= 0xF1 && c <= 0xF3) len = 4;
+        else if (c == 0xF4) len = 4, hi = 0x8F;
+        bool ok = len > 0 && i + len <= n;
+        for (std::size_t k = 1; ok && k < len; ++k) {
+            const unsigned b = p[i + k];
+            ok = k == 1 ? (b >= lo && b <= hi) : (b >= 0x80 && b <= 0xBF);
+        }
+        if (!ok) {
+            out += "\xEF\xBF\xBD";
+            ++i;
+        } else if (len == 1) {
+            out += (c < 0x20 || c == 0x7F) ? ' ' : static_cast<char>(c);
+            ++i;
+        } else {
+            out.append(text.substr(i, len));
+            i += len;
+        }
+    }
+    return out;
+}
 
 inline void append_mlp_float(std::string& out, float v) {
     char buf[32];
@@ -131,8 +176,8 @@ private:
 
 }  // namespace detail
 
-/// Largest layer width a weights file may declare (a guard against absurd allocations).
-inline constexpr std::size_t kMlpMaxLayerWidth = 1 << 16;
+/// Largest layer width a weights file may declare (limits::kMaxMlpLayerWidth).
+inline constexpr std::size_t kMlpMaxLayerWidth = limits::kMaxMlpLayerWidth;
 
 /// Writes `model` in the weights format.
 /// @throws InvalidArgument when the model does not validate.
@@ -142,15 +187,15 @@ inline void write_mlp(std::ostream& out, const MlpModel& model) {
     s += kMlpFileMagic;
     s += ' ' + std::to_string(kMlpFileVersion) + '\n';
     const std::size_t d = model.input_dims();
-    s += "dims " + std::to_string(d) + "\nscaling";
+    s += "dims " + std::to_string(d) + "\ninputs";
+    for (const auto& name : model.input_names()) (s += ' ') += name;
+    s += "\nscaling";
     for (auto sc : model.normalizer.scaling) (s += ' ') += to_string(sc);
     s += "\nmean";
     for (float v : model.normalizer.mean) s += ' ', detail::append_mlp_float(s, v);
     s += "\nstd";
     for (float v : model.normalizer.stddev) s += ' ', detail::append_mlp_float(s, v);
-    std::string provenance = model.trained_on;
-    for (char& c : provenance)
-        if (c == '\n' || c == '\r') c = ' ';
+    const std::string provenance = detail::printable_utf8(model.trained_on);
     s += "\ntrained_on " + provenance + "\nlayers " + std::to_string(model.layers.size()) + '\n';
     for (const auto& l : model.layers) {
         s += "layer " + std::to_string(l.inputs) + ' ' + std::to_string(l.outputs) + '\n';
@@ -174,22 +219,35 @@ inline void save_mlp(const std::filesystem::path& path, const MlpModel& model) {
     write_file_atomically(path, [&](std::ostream& out) { write_mlp(out, model); });
 }
 
-/// Parses a weights file from a stream; `name` is used in messages.
+/// Parses a weights file (version 1 or 2) from a stream; `name` is used in messages.
 /// @throws DataError naming `name` and the line for a wrong magic or version, a missing or
-/// surplus value, a number that is not finite, widths that do not chain, a normaliser whose
-/// length is not `dims`, a std <= 0, a last layer without 2 outputs, or a truncated file.
+/// surplus value, a number that is not finite, widths that do not chain or exceed the limits
+/// (limits.hpp), a normaliser whose length is not `dims`, input names that are not `dims`
+/// distinct words, a std <= 0, a last layer without 2 outputs, or a truncated file.
 [[nodiscard]] inline MlpModel parse_mlp(std::istream& in, const std::string& name) {
     detail::MlpFileReader r(in, name);
     MlpModel m;
-    r.next("the header 'mlpslam-mlp 1'");
+    r.next("the header 'mlpslam-mlp 2'");
     if (r.tokens().front() != kMlpFileMagic || r.tokens().size() != 2)
         r.fail("not an mlpslam weights file: expected 'mlpslam-mlp " + std::to_string(kMlpFileVersion) + "'");
-    if (r.tokens()[1] != std::to_string(kMlpFileVersion))
-        r.fail("unsupported weights file version '" + std::string(r.tokens()[1]) + "', this library reads version " +
-               std::to_string(kMlpFileVersion));
+    if (r.tokens()[1] != "1" && r.tokens()[1] != "2")
+        r.fail("unsupported weights file version '" + std::string(r.tokens()[1]) + "', this library reads versions 1 and 2");
+    const bool version1 = r.tokens()[1] == "1";
     r.next("'dims D'");
     r.expect_key("dims", 1);
     const std::size_t d = r.count(1, kMlpMaxInputDims);
+    if (!version1) {
+        r.next("'inputs NAME...'");
+        r.expect_key("inputs");
+        if (r.tokens().size() != d + 1)
+            r.fail("'inputs' has " + std::to_string(r.tokens().size() - 1) + " names, dims is " + std::to_string(d));
+        for (std::size_t k = 1; k <= d; ++k) {
+            const std::string_view t = r.tokens()[k];
+            for (std::size_t j = 1; j < k; ++j)
+                if (r.tokens()[j] == t) r.fail("input '" + detail::printable_utf8(t) + "' is named twice");
+            m.inputs.emplace_back(t);
+        }
+    }
     r.next("'scaling ...'");
     r.expect_key("scaling");
     if (r.tokens().size() != d + 1)
@@ -219,11 +277,11 @@ inline void save_mlp(const std::filesystem::path& path, const MlpModel& model) {
         const std::string& line = r.line();
         const std::size_t at = line.find("trained_on") + std::string_view("trained_on").size();
         std::size_t start = line.find_first_not_of(" \t", at);
-        m.trained_on = start == std::string::npos ? std::string() : line.substr(start);
+        m.trained_on = start == std::string::npos ? std::string() : detail::printable_utf8(line.substr(start));
     }
     r.next("'layers N'");
     r.expect_key("layers", 1);
-    const std::size_t n_layers = r.count(1, 64);
+    const std::size_t n_layers = r.count(1, limits::kMaxMlpLayers);
     std::size_t previous = d;
     for (std::size_t l = 0; l < n_layers; ++l) {
         r.next("'layer " + std::to_string(previous) + " OUT' (layer " + std::to_string(l + 1) + ")");

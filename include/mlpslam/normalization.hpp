@@ -6,6 +6,7 @@
 #include <mlpslam/error.hpp>
 #include <mlpslam/features.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -38,6 +39,24 @@ enum class FeatureScaling : std::uint8_t {
 /// Applies the scaling of one feature to one value.
 [[nodiscard]] inline float scale_feature(FeatureScaling s, float v) noexcept {
     return s == FeatureScaling::Log1p ? std::log1p(v > 0.0f ? v : 0.0f) : v;
+}
+
+/// The raw value whose scaled value is `scaled` (inverse of scale_feature on its range).
+[[nodiscard]] inline double unscale_feature(FeatureScaling s, double scaled) noexcept {
+    return s == FeatureScaling::Log1p ? std::expm1(scaled) : scaled;
+}
+
+/// Names of the three error rows in the paper's order (e_I, e_D, e_Re): what model files,
+/// tables and JSON call them.
+inline constexpr std::array<std::string_view, kErrorFeatureCount> kErrorFeatureNames{"e_I", "e_D", "e_Re"};
+
+/// The scaling of each of the three error rows (e_I, e_D, e_Re).
+using ErrorScaling = std::array<FeatureScaling, kErrorFeatureCount>;
+
+/// mlpslam's default transform (log1p on e_I and e_Re, e_D raw) or every error raw.
+[[nodiscard]] constexpr ErrorScaling error_scaling(FeatureScaling s) noexcept {
+    if (s == FeatureScaling::Raw) return {FeatureScaling::Raw, FeatureScaling::Raw, FeatureScaling::Raw};
+    return {FeatureScaling::Log1p, FeatureScaling::Raw, FeatureScaling::Log1p};
 }
 
 /// Per-feature scaling and z-score: v' = (scale(v) - mean) / stddev.

@@ -18,10 +18,14 @@
 #endif
 #include <svm.h>
 
+#include <mlpslam/classifier.hpp>
+#include <mlpslam/classifier_inputs.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/features.hpp>
 #include <mlpslam/metrics.hpp>
 #include <mlpslam/normalization.hpp>
+#include <mlpslam/point_batch.hpp>
+#include <mlpslam/random.hpp>
 
 #include <cassert>
 #include <cmath>
@@ -30,6 +34,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mlpslam {
@@ -258,6 +263,72 @@ private:
     double gamma_ = 0.0, c_ = 0.0, rho_ = 0.0;
     std::vector<double> coef_;     // alpha_i y_i, sign-adjusted
     std::vector<double> support_;  // l x dims, row-major
+};
+
+/// How an SvmBatchClassifier is fitted.
+struct SvmFitConfig {
+    FeatureScaling scaling = FeatureScaling::Log1p;  ///< error scaling (log1p on e_I and e_Re, or raw)
+    std::vector<BoxContextFeature> context;          ///< box-context inputs after the errors (svm+); empty: svm
+    SvmGrid grid;                                    ///< C x gamma, by validation accuracy
+    SvmParams base;                                  ///< tolerance, cache
+};
+
+/// The SVM as a BatchClassifier and FittableClassifier: reads the errors (and for svm+ the chosen
+/// box-context rows), C and gamma by grid search on the validation batch. Deterministic.
+class SvmBatchClassifier {
+public:
+    explicit SvmBatchClassifier(SvmFitConfig config = {})
+        : config_(std::move(config)), inputs_(ClassifierInputs(error_and_context_names(config_.context))) {}
+
+    /// Grid search (Svm::fit_grid_search) on the rows of `train` and `validation`; `rng` unused.
+    /// @throws InvalidArgument as Svm::fit_grid_search, or when a batch lacks an input.
+    void fit(const PointBatch& train, std::span<const std::uint8_t> labels, const PointBatch& validation,
+             std::span<const std::uint8_t> validation_labels, Rng& /*rng*/) {
+        FeatureBatch train_rows, validation_rows;
+        const FeatureView x = inputs_.gather(train, train_rows);
+        const FeatureView v = inputs_.gather(validation, validation_rows);
+        std::vector<FeatureScaling> scaling;
+        for (auto f : error_scaling(config_.scaling)) scaling.push_back(f);
+        scaling.resize(inputs_.size(), FeatureScaling::Raw);
+        result_ = svm_.fit_grid_search(x, labels, v, validation_labels, std::move(scaling), config_.grid, config_.base);
+        fitted_ = true;
+    }
+    /// @throws InvalidArgument naming an input the batch lacks; Error before fit().
+    void classify(const PointBatch& batch, std::span<std::uint8_t> labels) {
+        svm_.classify(rows(batch, labels.size()), labels);
+    }
+    /// Decision values. @throws as classify().
+    void dynamic_score(const PointBatch& batch, std::span<float> scores) {
+        svm_.dynamic_score(rows(batch, scores.size()), scores);
+    }
+    /// C, gamma, the grid's choice and validation accuracy, support vectors, context inputs.
+    [[nodiscard]] FittedParams params() const {
+        std::vector<std::string> context;
+        for (std::size_t k = kErrorFeatureCount; k < inputs_.size(); ++k) context.push_back(inputs_.names()[k]);
+        return {{"C", svm_.c()},
+                {"context_features", std::move(context)},
+                {"gamma", svm_.gamma()},
+                {"gamma_choice", std::string(result_.gamma_scale ? "scale" : "value")},
+                {"validation_accuracy", result_.validation_accuracy},
+                {"grid_points", static_cast<std::int64_t>(result_.grid_points)},
+                {"support_vectors", static_cast<std::int64_t>(svm_.support_vectors())}};
+    }
+    [[nodiscard]] const Svm& svm() const noexcept { return svm_; }
+    [[nodiscard]] const SvmGridResult& grid_result() const noexcept { return result_; }
+
+private:
+    FeatureView rows(const PointBatch& batch, std::size_t capacity) {
+        if (!fitted_) throw Error("SvmBatchClassifier: classify before fit");
+        if (capacity < batch.size()) throw InvalidArgument("SvmBatchClassifier: output span smaller than the batch");
+        return inputs_.gather(batch, rows_);
+    }
+
+    SvmFitConfig config_;
+    ClassifierInputs inputs_;
+    Svm svm_;
+    SvmGridResult result_;
+    bool fitted_ = false;
+    FeatureBatch rows_;
 };
 
 }  // namespace mlpslam

@@ -154,12 +154,15 @@ inline double cross_entropy(const TrainNet::Matrix& logits, std::span<const std:
 /// validation set is given (otherwise the last epoch whose weights are finite). The normaliser (scaling per feature, then
 /// mean and std of the scaled training values) is fitted on the training set and stored in the model.
 /// Initialisation: He normal N(0, 2 / inputs) for the ReLU layers, Xavier normal N(0, 2 / (inputs +
-/// outputs)) for the output layer, zero biases, drawn from Rng(config.seed); each epoch shuffles the
-/// training order with the same generator. `on_epoch`, when set, is called after every epoch.
-/// @throws InvalidArgument for empty or mismatched data, bad hyper-parameters or non-finite features.
+/// outputs)) for the output layer, zero biases, drawn from `rng`; each epoch shuffles the
+/// training order with the same generator (config.seed is not used: see the overload below).
+/// `on_epoch`, when set, is called after every epoch.
+/// @throws InvalidArgument for empty or mismatched data, bad hyper-parameters (widths beyond
+/// limits::kMaxMlpLayerWidth or more than limits::kMaxMlpLayers layers among them) or
+/// non-finite features.
 [[nodiscard]] inline TrainingResult train_mlp(FeatureView train_x, std::span<const std::uint8_t> train_y, FeatureView val_x,
                                               std::span<const std::uint8_t> val_y, std::vector<FeatureScaling> scaling,
-                                              const TrainerConfig& config,
+                                              const TrainerConfig& config, Rng& rng,
                                               const std::function<void(const EpochRecord&)>& on_epoch = {}) {
     using Matrix = detail::TrainNet::Matrix;
     if (train_x.count == 0) throw InvalidArgument("train_mlp: empty training set");
@@ -171,6 +174,12 @@ inline double cross_entropy(const TrainNet::Matrix& logits, std::span<const std:
         throw InvalidArgument("train_mlp: batch size, epochs and learning rate must be positive");
     for (auto h : config.hidden)
         if (h == 0) throw InvalidArgument("train_mlp: a hidden layer has width 0");
+    {
+        std::vector<std::size_t> widths{train_x.dims};
+        widths.insert(widths.end(), config.hidden.begin(), config.hidden.end());
+        widths.push_back(kMlpOutputs);
+        MlpModel::check_widths(widths);
+    }
 
     TrainingResult result;
     std::vector<std::size_t> sizes{train_x.dims};
@@ -189,7 +198,6 @@ inline double cross_entropy(const TrainNet::Matrix& logits, std::span<const std:
     const Matrix z_train = normalised(train_x);
     const Matrix z_val = val_x.count > 0 ? normalised(val_x) : Matrix();
 
-    Rng rng(config.seed);
     detail::TrainNet net;
     for (std::size_t l = 0; l + 1 < sizes.size(); ++l) {
         const auto in = static_cast<Eigen::Index>(sizes[l]), out = static_cast<Eigen::Index>(sizes[l + 1]);
@@ -294,6 +302,15 @@ inline double cross_entropy(const TrainNet::Matrix& logits, std::span<const std:
     if (result.best_epoch == 0)
         throw Error("train_mlp: training diverged (non-finite weights or loss in every epoch); lower the learning rate");
     return result;
+}
+
+/// As above, drawing from Rng(config.seed).
+[[nodiscard]] inline TrainingResult train_mlp(FeatureView train_x, std::span<const std::uint8_t> train_y, FeatureView val_x,
+                                              std::span<const std::uint8_t> val_y, std::vector<FeatureScaling> scaling,
+                                              const TrainerConfig& config,
+                                              const std::function<void(const EpochRecord&)>& on_epoch = {}) {
+    Rng rng(config.seed);
+    return train_mlp(train_x, train_y, val_x, val_y, std::move(scaling), config, rng, on_epoch);
 }
 
 }  // namespace mlpslam

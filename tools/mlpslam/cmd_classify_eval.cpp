@@ -1,112 +1,76 @@
-// mlpslam classify-eval: the paper's Table 1 on a labelled CSV. Per seed one balanced 70/20/10
-// split; every method is fitted on the training part (tuned on validation where it has
-// hyper-parameters) and reported on the test part: accuracy, precision, recall, F1, fitted
-// parameters and inference time per 1,000 points.
+// mlpslam classify-eval: the paper's Table 1 on a labelled CSV. Parses the flags, runs the
+// library's protocol (include/mlpslam/eval/: filters, balanced splits over seeds, fitting,
+// scoring, aggregation) and prints the table, the fitted parameters, and optionally the ROC
+// points and the first seed's split.
 
 #include "mlpslam/cli.hpp"
-#include "mlpslam/eval_methods.hpp"
-
-#include <mlpslam/trainer.hpp>
 
 #include <mlpslam/atomic_file.hpp>
-#include <mlpslam/baselines.hpp>
-#include <mlpslam/dataset.hpp>
+#include <mlpslam/classifier_inputs.hpp>
 #include <mlpslam/error.hpp>
+#include <mlpslam/eval/methods.hpp>
+#include <mlpslam/eval/protocol.hpp>
 #include <mlpslam/metrics.hpp>
 #include <mlpslam/normalization.hpp>
+#include <mlpslam/trainer.hpp>
+#ifdef MLPSLAM_HAVE_LIBSVM
+#include <mlpslam/svm.hpp>
+#endif
 
-#include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <iomanip>
-#include <limits>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <sstream>
 #include <string>
+#include <variant>
 #include <vector>
 
 namespace mlpslam::cli {
 namespace {
+
+#ifdef MLPSLAM_HAVE_LIBSVM
+using Method = eval::MethodVariant<SvmBatchClassifier>;
+#else
+using Method = eval::MethodVariant<>;
+#endif
 
 struct ClassifyEvalOptions {
     std::string data, train, test;
     std::uint64_t seed = 0;
     std::size_t seeds = 1;
     bool drop_ambiguous = false;
-    double min_motion_px = -1.0;  // < 0: off
+    std::optional<double> min_motion_px;
     std::string scaling = "log1p";
-    std::string methods;  // comma-separated, empty = the default set
-    std::string context_features;  // comma-separated, empty = all
+    std::string methods;           // comma-separated, empty = the default set
+    std::string context_features;  // comma-separated, empty = the default
     std::size_t svm_grid_points = 3000;
     bool cfp_or = false;
     std::string model, mlp_preset = "default";
     std::vector<std::size_t> mlp_hidden{64, 64};
     std::string roc, split_out;
     bool json = false;
+    bool no_timings = false;
 };
 
-/// Rows of `src` that pass the filters.
-std::vector<std::size_t> kept_rows(const EvalSource& src, const ClassifyEvalOptions& o) {
-    const LabelledDataset& ds = src.data;
-    std::vector<double> ambiguous, motion;
-    if (o.drop_ambiguous) {
-        if (!ds.extra_index("ambiguous"))
-            throw DataError(ds.source, 0, "--drop-ambiguous needs a column named 'ambiguous', which this file lacks");
-        ambiguous = ds.extra_numbers("ambiguous");
-    }
-    if (o.min_motion_px >= 0.0) {
-        if (!ds.extra_index("motion_px"))
-            throw DataError(ds.source, 0, "--min-motion-px needs a column named 'motion_px', which this file lacks");
-        motion = ds.extra_numbers("motion_px");
-    }
-    std::vector<std::size_t> kept;
-    for (std::size_t r = 0; r < ds.size(); ++r) {
-        if (!ambiguous.empty() && ambiguous[r] != 0.0) continue;
-        if (!motion.empty() && ds.rows[r].label == kDynamicClass && motion[r] < o.min_motion_px) continue;
-        kept.push_back(r);
-    }
-    std::size_t dynamic = 0;
-    for (auto r : kept) dynamic += ds.rows[r].label == kDynamicClass;
-    if (dynamic == 0 || dynamic == kept.size())
-        throw DataError(ds.source, 0, "after the filters " + std::to_string(kept.size()) + " rows remain, " +
-                                          std::to_string(dynamic) + " dynamic: both classes are needed");
-    return kept;
+Method make_method(const eval::MethodInfo& info, const eval::MethodSettings& s) {
+    if (auto m = eval::make_core_method<Method>(info.name, s)) return std::move(*m);
+#ifdef MLPSLAM_HAVE_LIBSVM
+    SvmFitConfig c;
+    c.scaling = s.scaling;
+    c.grid.max_points = s.svm_grid_points;
+    if (info.name == "svm+") c.context = s.context_features;
+    return Method(std::in_place_type<SvmBatchClassifier>, std::move(c));
+#else
+    throw InvalidArgument("method '" + info.name + "' needs libsvm, which this build lacks (apt-get install libsvm-dev)");
+#endif
 }
 
-std::vector<std::size_t> map_rows(std::span<const std::size_t> idx, std::span<const std::size_t> kept) {
-    std::vector<std::size_t> out(idx.size());
-    for (std::size_t k = 0; k < idx.size(); ++k) out[k] = kept[idx[k]];
-    return out;
-}
-
-std::vector<std::uint8_t> labels_of(const EvalSource& src, std::span<const std::size_t> rows) {
-    std::vector<std::uint8_t> l(rows.size());
-    for (std::size_t k = 0; k < rows.size(); ++k) l[k] = src.data.rows[rows[k]].label;
-    return l;
-}
-
-struct SeedResult {
-    ConfusionMatrix cm;
-    double us_per_1k = 0.0;
-    nlohmann::json params;
-};
-
-/// Best of several timed runs of classify over `part`, in microseconds per 1,000 points.
-double time_classify(EvalMethod& method, const EvalPart& part, std::span<std::uint8_t> labels) {
-    using clock = std::chrono::steady_clock;
-    double best = std::numeric_limits<double>::infinity(), total = 0.0;
-    for (int run = 0; run < 200 && (run < 3 || total < 0.05); ++run) {
-        const auto t0 = clock::now();
-        method.classify(part, labels);
-        const double s = std::chrono::duration<double>(clock::now() - t0).count();
-        best = std::min(best, s);
-        total += s;
-    }
-    const std::size_t n = std::max<std::size_t>(1, method.timed_points(part));
-    return best * 1e6 / static_cast<double>(n) * 1000.0;
+nlohmann::json to_json(const FittedParams& params) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& p : params) std::visit([&](const auto& v) { j[p.name] = v; }, p.value);
+    return j;
 }
 
 std::string number(double v) {
@@ -115,21 +79,21 @@ std::string number(double v) {
     return s.str();
 }
 
-std::string percent(double mean, double std, bool with_std) {
+std::string percent(const eval::MeanStd& v, bool with_std) {
     std::ostringstream s;
-    s << std::fixed << std::setprecision(2) << 100.0 * mean;
-    if (with_std) s << " ± " << std::setprecision(2) << 100.0 * std;
+    s << std::fixed << std::setprecision(2) << 100.0 * v.mean;
+    if (with_std) s << " ± " << std::setprecision(2) << 100.0 * v.std;
     return s.str();
 }
 
 void classify_eval(Context& context, const ClassifyEvalOptions& o) {
     const bool generalise = !o.train.empty() || !o.test.empty();
-    if (generalise && (o.train.empty() || o.test.empty()))
-        throw InvalidArgument("--train and --test go together");
+    if (generalise && (o.train.empty() || o.test.empty())) throw InvalidArgument("--train and --test go together");
     if (generalise == !o.data.empty())
-        throw InvalidArgument(generalise ? "give either --data or --train/--test, not both" : "--data CSV is required (or --train CSV --test CSV)");
+        throw InvalidArgument(generalise ? "give either --data or --train/--test, not both"
+                                         : "--data CSV is required (or --train CSV --test CSV)");
     if (o.seeds == 0) throw InvalidArgument("--seeds must be at least 1");
-    MethodSettings settings;
+    eval::MethodSettings settings;
     settings.scaling = parse_feature_scaling(o.scaling);
     settings.svm_grid_points = o.svm_grid_points;
     settings.cfp_or = o.cfp_or;
@@ -137,99 +101,80 @@ void classify_eval(Context& context, const ClassifyEvalOptions& o) {
     (void)TrainerConfig::preset(o.mlp_preset);  // reject an unknown preset before any work
     settings.mlp_preset = o.mlp_preset;
     settings.mlp_hidden = o.mlp_hidden;
-    if (!o.context_features.empty()) {
-        settings.context_features.clear();
-        std::stringstream ss(o.context_features);
-        for (std::string name; std::getline(ss, name, ',');)
-            settings.context_features.push_back(parse_box_context_feature(name));
+    if (!o.context_features.empty()) settings.context_features = parse_box_context_features(o.context_features);
+    {  // the MLP's widths against the limits, before any work
+        std::vector<std::size_t> w{kErrorFeatureCount + settings.context_features.size()};
+        w.insert(w.end(), o.mlp_hidden.begin(), o.mlp_hidden.end());
+        w.push_back(kMlpOutputs);
+        MlpModel::check_widths(w);
     }
 
-    const EvalSource fit_source = EvalSource::load(generalise ? o.train : o.data);
-    std::unique_ptr<EvalSource> test_owned;
-    if (generalise) test_owned = std::make_unique<EvalSource>(EvalSource::load(o.test));
-    const EvalSource& test_source = generalise ? *test_owned : fit_source;
-    const auto fit_kept = kept_rows(fit_source, o);
-    const auto test_kept = generalise ? kept_rows(test_source, o) : fit_kept;
-
-    // the methods asked for
-    std::vector<MethodEntry> entries;
-    {
-        const auto all = eval_methods();
-        if (o.methods.empty()) {
-            for (const auto& e : all)
-                if (e.by_default) entries.push_back(e);
-        } else {
-            std::stringstream ss(o.methods);
-            std::string name;
-            while (std::getline(ss, name, ',')) {
-                auto it = std::find_if(all.begin(), all.end(), [&](const MethodEntry& e) { return e.name == name; });
-                if (it == all.end()) {
-                    std::string known;
-                    for (const auto& e : all) known += (known.empty() ? "" : ", ") + e.name;
-                    throw InvalidArgument("unknown method '" + name + "' (known: " + known + ")");
-                }
-                entries.push_back(*it);
-            }
+    std::vector<eval::MethodInfo> methods;
+    if (o.methods.empty()) {
+        for (const auto& m : eval::method_table()) {
+#ifndef MLPSLAM_HAVE_LIBSVM
+            if (m.needs_libsvm) continue;
+#endif
+            if (m.by_default) methods.push_back(m);
+        }
+    } else {
+        std::stringstream ss(o.methods);
+        for (std::string name; std::getline(ss, name, ',');) {
+            methods.push_back(eval::find_method(name));
+#ifndef MLPSLAM_HAVE_LIBSVM
+            if (methods.back().needs_libsvm)
+                throw InvalidArgument("method '" + name + "' needs libsvm, which this build lacks");
+#endif
         }
     }
-    for (const auto& e : entries)
-        if (e.needs_box_context && (!fit_source.groups || !test_source.groups))
-            throw DataError(!fit_source.groups ? fit_source.data.source : test_source.data.source, 0,
-                            "no column named 'track': method '" + e.name +
-                                "' needs each row's box (leave it out with --methods)");
 
-    std::vector<std::vector<SeedResult>> results(entries.size());
+    const eval::EvalData fit_data = eval::EvalData::load(generalise ? o.train : o.data);
+    std::unique_ptr<eval::EvalData> test_owned;
+    if (generalise) test_owned = std::make_unique<eval::EvalData>(eval::EvalData::load(o.test));
+    for (const auto& m : methods) {
+        const eval::EvalData* lacking = !fit_data.has_box_context() ? &fit_data
+                                        : (test_owned && !test_owned->has_box_context()) ? test_owned.get()
+                                                                                           : nullptr;
+        if (m.needs_box_context && lacking)
+            throw DataError(lacking->data.source, 0,
+                            "no column named 'track': method '" + m.name + "' needs each row's box (leave it out with --methods)");
+    }
+    eval::ProtocolConfig config;
+    config.filter.drop_ambiguous = o.drop_ambiguous;
+    config.filter.min_motion_px = o.min_motion_px;
+    config.first_seed = o.seed;
+    config.seeds = o.seeds;
+    const eval::EvalProtocol protocol = generalise ? eval::EvalProtocol(fit_data, *test_owned, config)
+                                                   : eval::EvalProtocol(fit_data, config);
+
+    std::vector<std::vector<eval::MethodRun>> runs(methods.size());
     nlohmann::json split_sizes;
     std::string roc_text;
-    Progress progress(context, "classify-eval", o.seeds * entries.size());
-    for (std::size_t s = 0; s < o.seeds; ++s) {
-        const std::uint64_t seed = o.seed + s;
-        settings.seed = seed;
-        const auto fit_labels = labels_of(fit_source, fit_kept);
-        const DatasetSplit split = balanced_split(fit_labels, seed);
-        std::vector<std::size_t> test_rows;
-        if (generalise) {
-            const auto test_labels = labels_of(test_source, test_kept);
-            test_rows = map_rows(balanced_split(test_labels, seed, {0.0, 1.0, 0.0}).test, test_kept);
-        } else {
-            test_rows = map_rows(split.test, fit_kept);
-        }
-        const EvalPart train = EvalPart::make(fit_source, map_rows(split.train, fit_kept));
-        const EvalPart validation = EvalPart::make(fit_source, map_rows(split.validation, fit_kept));
-        const EvalPart test = EvalPart::make(test_source, std::move(test_rows));
-        if (train.size() == 0 || validation.size() == 0 || test.size() == 0)
-            throw DataError(fit_source.data.source, 0, "too few rows for a 70/20/10 balanced split (train " +
-                                                           std::to_string(train.size()) + ", validation " +
-                                                           std::to_string(validation.size()) + ", test " +
-                                                           std::to_string(test.size()) + ")");
-        if (s == 0) split_sizes = {{"train", train.size()}, {"test", test.size()}, {"validation", validation.size()}};
-        std::vector<std::uint8_t> predicted(test.size());
-        std::vector<float> scores(test.size());
+    Progress progress(context, "classify-eval", o.seeds * methods.size());
+    for (std::size_t s = 0; s < protocol.seeds(); ++s) {
+        const eval::EvalParts parts = protocol.parts(s);
+        if (s == 0)
+            split_sizes = {{"train", parts.train.size()}, {"test", parts.test.size()}, {"validation", parts.validation.size()}};
+        eval::RunOptions run_options;
+        run_options.timings = !o.no_timings;
+        run_options.scores = s == 0 && !o.roc.empty();
         nlohmann::json svm_params;
-        for (std::size_t m = 0; m < entries.size(); ++m) {
-            auto method = entries[m].make(settings);
-            const auto t0 = std::chrono::steady_clock::now();
-            method->fit(train, validation);
-            const double fit_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            SeedResult r;
-            r.us_per_1k = time_classify(*method, test, predicted);
-            r.cm = confusion_matrix(test.labels, predicted);
-            r.params = method->params();
-            r.params["fit_s"] = fit_s;
-            if (entries[m].name == "svm") {
-                svm_params = r.params;
-                svm_params["test_accuracy"] = r.cm.accuracy();
+        for (std::size_t m = 0; m < methods.size(); ++m) {
+            Method method = make_method(methods[m], settings);
+            eval::MethodRun r = std::visit([&](auto& c) { return eval::run_method(c, parts, run_options); }, method);
+            if (methods[m].name == "svm") {
+                svm_params = to_json(r.params);
+                svm_params["test_accuracy"] = r.confusion.accuracy();
             }
-            if (s == 0 && !o.roc.empty() && method->score(test, scores)) {
-                for (const auto& p : roc_curve(test.labels, scores)) {
-                    std::ostringstream line;
-                    line << std::setprecision(9) << entries[m].name << ',' << p.threshold << ','
-                         << p.false_positive_rate << ',' << p.true_positive_rate << '\n';
-                    roc_text += line.str();
-                }
+            if (!r.test_scores.empty())
+                for (const auto& p : roc_curve(parts.test.labels, r.test_scores)) {
+                std::ostringstream line;
+                line << std::setprecision(9) << methods[m].name << ',' << p.threshold << ',' << p.false_positive_rate
+                     << ',' << p.true_positive_rate << '\n';
+                roc_text += line.str();
             }
-            results[m].push_back(std::move(r));
-            progress.update(s * entries.size() + m + 1);
+            runs[m].push_back(std::move(r));
+            progress.update(s * methods.size() + m + 1);
         }
         if (s == 0 && !o.split_out.empty()) {
             std::vector<std::string> scaling;
@@ -238,13 +183,13 @@ void classify_eval(Context& context, const ClassifyEvalOptions& o) {
             nlohmann::json j{{"data", absolute(generalise ? o.train : o.data)},
                              {"test_data", absolute(generalise ? o.test : o.data)},
                              {"rows", "0-based data rows of the CSV files, header and empty lines not counted"},
-                             {"seed", seed},
+                             {"seed", parts.seed},
                              {"features", {"e_I", "e_D", "e_Re"}},
                              {"scaling", scaling},
                              {"normalisation", "z-score with the training part's mean and population std"},
-                             {"train", train.rows},
-                             {"validation", validation.rows},
-                             {"test", test.rows}};
+                             {"train", parts.train.rows},
+                             {"validation", parts.validation.rows},
+                             {"test", parts.test.rows}};
             if (!svm_params.is_null()) j["svm"] = svm_params;
             write_file_atomically(o.split_out, [&](std::ostream& out) { out << j.dump(1) << '\n'; });
         }
@@ -253,89 +198,72 @@ void classify_eval(Context& context, const ClassifyEvalOptions& o) {
     if (!o.roc.empty())
         write_file_atomically(o.roc, [&](std::ostream& out) { out << "method,threshold,fpr,tpr\n" << roc_text; });
 
-    // aggregate: mean and sample standard deviation over seeds
-    auto stats = [](const std::vector<SeedResult>& rs, auto metric) {
-        double sum = 0.0;
-        for (const auto& r : rs) sum += metric(r);
-        const double mean = sum / static_cast<double>(rs.size());
-        double ss = 0.0;
-        for (const auto& r : rs) ss += (metric(r) - mean) * (metric(r) - mean);
-        const double std = rs.size() > 1 ? std::sqrt(ss / static_cast<double>(rs.size() - 1)) : 0.0;
-        return std::pair{mean, std};
-    };
-    struct Row {
-        std::string name;
-        std::pair<double, double> acc, prec, rec, f1, us;
-        nlohmann::json params;
-    };
-    std::vector<Row> rows;
-    for (std::size_t m = 0; m < entries.size(); ++m) {
-        const auto& rs = results[m];
-        Row row;
-        row.name = entries[m].name;
-        row.acc = stats(rs, [](const SeedResult& r) { return r.cm.accuracy(); });
-        row.prec = stats(rs, [](const SeedResult& r) { return r.cm.precision(); });
-        row.rec = stats(rs, [](const SeedResult& r) { return r.cm.recall(); });
-        row.f1 = stats(rs, [](const SeedResult& r) { return r.cm.f1(); });
-        row.us = stats(rs, [](const SeedResult& r) { return r.us_per_1k; });
-        if (rs.size() == 1) {
-            row.params = rs.front().params;
-        } else {  // each parameter as the list of its per-seed values
-            row.params = nlohmann::json::object();
-            for (const auto& r : rs)
-                for (auto it = r.params.begin(); it != r.params.end(); ++it) row.params[it.key()].push_back(it.value());
+    // per method: the summary, and the parameters (one object, or each as its list over seeds)
+    const bool timings = !o.no_timings;
+    std::vector<eval::MethodSummary> summaries;
+    std::vector<nlohmann::json> params;
+    for (const auto& rs : runs) {
+        summaries.push_back(eval::summarise(rs));
+        nlohmann::json p = nlohmann::json::object();
+        for (const auto& r : rs) {
+            nlohmann::json one = to_json(r.params);
+            if (timings) one["fit_s"] = r.fit_s;
+            if (rs.size() == 1) p = std::move(one);
+            else
+                for (auto it = one.begin(); it != one.end(); ++it) p[it.key()].push_back(it.value());
         }
-        rows.push_back(std::move(row));
+        params.push_back(std::move(p));
     }
 
     if (o.json) {
-        nlohmann::json methods = nlohmann::json::array();
-        for (const auto& r : rows) {
-            nlohmann::json j{{"name", r.name},       {"accuracy", r.acc.first}, {"precision", r.prec.first},
-                             {"recall", r.rec.first}, {"f1", r.f1.first},       {"us_per_1k", r.us.first},
-                             {"params", r.params}};
+        nlohmann::json out = nlohmann::json::array();
+        for (std::size_t m = 0; m < methods.size(); ++m) {
+            const auto& r = summaries[m];
+            nlohmann::json j{{"name", methods[m].name}, {"accuracy", r.accuracy.mean}, {"precision", r.precision.mean},
+                             {"recall", r.recall.mean},  {"f1", r.f1.mean},             {"params", params[m]}};
+            if (timings) j["us_per_1k"] = r.us_per_1k.mean;
             if (o.seeds > 1) {
-                j["accuracy_std"] = r.acc.second;
-                j["precision_std"] = r.prec.second;
-                j["recall_std"] = r.rec.second;
-                j["f1_std"] = r.f1.second;
-                j["us_per_1k_std"] = r.us.second;
+                j["accuracy_std"] = r.accuracy.std;
+                j["precision_std"] = r.precision.std;
+                j["recall_std"] = r.recall.std;
+                j["f1_std"] = r.f1.std;
+                if (timings) j["us_per_1k_std"] = r.us_per_1k.std;
             }
-            methods.push_back(std::move(j));
+            out.push_back(std::move(j));
         }
-        print_json(context, {{"methods", methods}, {"split", split_sizes}});
+        print_json(context, {{"methods", out}, {"split", split_sizes}});
         return;
     }
     auto& out = context.out;
     const bool with_std = o.seeds > 1;
     out << "Classification on " << (generalise ? o.train + " -> " + o.test : o.data) << " (scaling " << o.scaling
         << (o.drop_ambiguous ? ", ambiguous dropped" : "")
-        << (o.min_motion_px >= 0.0 ? ", dynamic rows with motion_px >= " + number(o.min_motion_px) : "") << "; "
-        << o.seeds << (o.seeds == 1 ? " seed" : " seeds, mean ± std") << " from " << o.seed << "; split train "
+        << (o.min_motion_px ? ", dynamic rows with motion_px >= " + number(*o.min_motion_px) : "") << "; " << o.seeds
+        << (o.seeds == 1 ? " seed" : " seeds, mean ± std") << " from " << o.seed << "; split train "
         << split_sizes["train"].get<std::size_t>() << ", validation " << split_sizes["validation"].get<std::size_t>()
         << ", test " << split_sizes["test"].get<std::size_t>() << ")\n\n";
     out << "| Method | Accuracy % | F1 % | Precision % | Recall % | us / 1k points | Paper accuracy % | Paper F1 % |\n";
     out << "|---|---|---|---|---|---|---|---|\n";
-    for (std::size_t m = 0; m < rows.size(); ++m) {
-        const auto& r = rows[m];
-        const auto& e = entries[m];
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+        const auto& r = summaries[m];
+        const auto& e = methods[m];
         std::ostringstream us;
-        us << std::fixed << std::setprecision(1) << r.us.first;
+        if (timings) us << std::fixed << std::setprecision(1) << r.us_per_1k.mean;
+        else us << '-';
         auto paper = [](const std::optional<double>& v) {
             if (!v) return std::string("-");
             std::ostringstream s;
             s << std::fixed << std::setprecision(2) << *v;
             return s.str();
         };
-        out << "| " << r.name << " | " << percent(r.acc.first, r.acc.second, with_std) << " | "
-            << percent(r.f1.first, r.f1.second, with_std) << " | " << percent(r.prec.first, r.prec.second, with_std)
-            << " | " << percent(r.rec.first, r.rec.second, with_std) << " | " << us.str() << " | "
+        out << "| " << e.name << " | " << percent(r.accuracy, with_std) << " | " << percent(r.f1, with_std) << " | "
+            << percent(r.precision, with_std) << " | " << percent(r.recall, with_std) << " | " << us.str() << " | "
             << paper(e.paper_accuracy) << " | " << paper(e.paper_f1) << " |\n";
     }
     out << "\nFitted parameters" << (with_std ? " (per seed)" : "") << ":\n";
-    for (const auto& r : rows) out << "- " << r.name << ": " << r.params.dump() << '\n';
+    for (std::size_t m = 0; m < methods.size(); ++m) out << "- " << methods[m].name << ": " << params[m].dump() << '\n';
     out << "\nPaper figures: Li and Sun, MLP-SLAM, Table 1 (their 50k-point KITTI set). cfp's time includes "
-           "clustering every point of every box.\n";
+           "clustering every point of the test part's boxes.\n";
 }
 
 const Register classify_eval_command{"classify-eval", [](CLI::App& app, Context& context) {
@@ -348,8 +276,10 @@ const Register classify_eval_command{"classify-eval", [](CLI::App& app, Context&
     cmd->add_option("--seed", o->seed, "Seed of the first split")->capture_default_str();
     cmd->add_option("--seeds", o->seeds, "Number of seeds (seed, seed+1, ...): mean and std")->capture_default_str();
     cmd->add_flag("--drop-ambiguous", o->drop_ambiguous, "Drop rows with ambiguous = 1");
-    cmd->add_option("--min-motion-px", o->min_motion_px, "Drop dynamic rows with motion_px below this");
+    cmd->add_option("--min-motion-px", o->min_motion_px, "Drop dynamic rows with motion_px below this")
+        ->check(finite_non_negative());
     cmd->add_option("--scaling", o->scaling, "Feature transform shared by every method: log1p (e_I, e_Re) or raw")
+        ->check(CLI::IsMember({"log1p", "raw"}))
         ->capture_default_str();
     cmd->add_option("--methods", o->methods,
                     "Comma-separated methods (default: every paper method; svm+ only when named)");
@@ -359,8 +289,9 @@ const Register classify_eval_command{"classify-eval", [](CLI::App& app, Context&
     cmd->add_option("--svm-grid-points", o->svm_grid_points,
                     "Training points per SVM grid-search fit (0 = all; the final fit uses all)")
         ->capture_default_str();
-    cmd->add_option("--model", o->model, "mlp: use this weights file (3 inputs) instead of training");
+    cmd->add_option("--model", o->model, "mlp: use this weights file instead of training (it reads the inputs it names)");
     cmd->add_option("--mlp-preset", o->mlp_preset, "Trainer preset of mlp and mlp+: default or paper")
+        ->check(CLI::IsMember({"paper", "default"}))
         ->capture_default_str();
     cmd->add_option("--mlp-hidden", o->mlp_hidden, "Hidden widths of mlp and mlp+, e.g. 64,64")
         ->delimiter(',')
@@ -370,6 +301,8 @@ const Register classify_eval_command{"classify-eval", [](CLI::App& app, Context&
     cmd->add_option("--split-out", o->split_out,
                     "Write the first seed's split (row indices), features and SVM parameters as JSON "
                     "(for scripts/compare_sklearn_svm.py)");
+    cmd->add_flag("--no-timings", o->no_timings,
+                  "Leave out every time (us_per_1k, fit_s), so that two runs compare byte for byte");
     cmd->add_flag("--json", o->json, "Print one JSON object");
     cmd->callback([&context, o] { classify_eval(context, *o); });
 }};

@@ -1,21 +1,31 @@
 // mlpslam train --data CSV --out MODEL [--preset paper|default] [--hidden 64,64] [--seed N]
-//               [--scaling log1p|raw] [--epochs N] [--curves CSV] [--json]
+//               [--scaling log1p|raw] [--epochs N] [--context-features LIST] [--curves CSV] [--json]
 // Balanced 70/20/10 split of the labelled CSV (seeded), trains on the train part, keeps the epoch
-// with the lowest validation loss, reports test metrics and writes the model and the curves.
+// with the lowest validation loss, reports test metrics and writes the model and the curves. With
+// --context-features the model is mlp+: it reads the three errors and those box-context inputs,
+// and its weights file names them (the CSV needs the `track` column).
 
 #include "mlpslam/cli.hpp"
 
+#include <mlpslam/atomic_file.hpp>
+#include <mlpslam/classifier_inputs.hpp>
 #include <mlpslam/dataset.hpp>
+#include <mlpslam/eval/dataset_batch.hpp>
 #include <mlpslam/metrics.hpp>
-#include <mlpslam/mlp.hpp>
+#include <mlpslam/mlp_batch.hpp>
 #include <mlpslam/mlp_io.hpp>
 #include <mlpslam/trainer.hpp>
 
 #include <chrono>
+#include <filesystem>
 #include <iomanip>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <sstream>
+#if __has_include(<unistd.h>)
+#include <unistd.h>
+#endif
 
 namespace mlpslam::cli {
 namespace {
@@ -27,27 +37,70 @@ struct TrainOptions {
     std::vector<std::size_t> hidden;
     std::uint64_t seed = 1;
     std::string scaling = "log1p";
-    std::size_t epochs = 0;
+    std::optional<std::size_t> epochs;
+    std::string context_features;
     std::string curves;
     bool json = false;
 };
 
+/// Refuses an output path whose folder is missing or not writable, or that is a folder.
+void check_output_path(const std::string& path, const char* option) {
+    namespace fs = std::filesystem;
+    const fs::path p(path);
+    const fs::path parent = p.has_parent_path() ? p.parent_path() : fs::path(".");
+    std::error_code ec;
+    if (!fs::is_directory(parent, ec))
+        throw DataError(path, 0, std::string(option) + ": folder does not exist: " + parent.string());
+    if (fs::is_directory(p, ec)) throw DataError(path, 0, std::string(option) + ": is a folder, expected a file name");
+#if __has_include(<unistd.h>)
+    if (::access(parent.c_str(), W_OK) != 0)
+        throw DataError(path, 0, std::string(option) + ": folder is not writable: " + parent.string());
+#endif
+}
+
 void train(Context& context, const TrainOptions& o) {
+    // every option and output path before any work
     TrainerConfig cfg = TrainerConfig::preset(o.preset);
     if (!o.hidden.empty()) cfg.hidden = o.hidden;
-    if (o.epochs > 0) cfg.epochs = o.epochs;
+    if (o.epochs) {
+        if (*o.epochs == 0) throw InvalidArgument("--epochs must be at least 1");
+        cfg.epochs = *o.epochs;
+    }
     cfg.seed = o.seed;
-    const bool raw = parse_feature_scaling(o.scaling) == FeatureScaling::Raw;
+    MlpFitConfig fit;
+    fit.scaling = parse_feature_scaling(o.scaling);
+    if (!o.context_features.empty()) fit.context = parse_box_context_features(o.context_features);
+    {
+        std::vector<std::size_t> widths{kErrorFeatureCount + fit.context.size()};
+        widths.insert(widths.end(), cfg.hidden.begin(), cfg.hidden.end());
+        widths.push_back(kMlpOutputs);
+        try {
+            MlpModel::check_widths(widths);
+        } catch (const InvalidArgument& e) {
+            throw InvalidArgument(std::string("--hidden: ") + e.what());
+        }
+    }
+    fit.trainer = cfg;
+    fit.preset = o.preset;
+    const std::string curves = o.curves.empty() ? o.out + ".curves.csv" : o.curves;
+    check_output_path(o.out, "--out");
+    check_output_path(curves, "--curves");
+    if (std::filesystem::absolute(o.out) == std::filesystem::absolute(curves))
+        throw InvalidArgument("--out and --curves name the same file");
 
     const LabelledDataset ds = read_labelled_csv(o.data);
+    if (!fit.context.empty() && !ds.extra_index(kTrackColumn))
+        throw DataError(o.data, 0, "no column named 'track': --context-features needs each row's box");
+    const PointBatch all = make_point_batch(ds);
     const auto labels = ds.labels();
     const DatasetSplit split = balanced_split(labels, o.seed);
     if (split.train.empty() || split.validation.empty() || split.test.empty())
         throw DataError(o.data, 0, "too few rows of the smaller class for a 70/20/10 balanced split");
-    FeatureBatch x_train, x_val, x_test;
-    ds.error_features(split.train, x_train);
-    ds.error_features(split.validation, x_val);
-    ds.error_features(split.test, x_test);
+    PointBatchBuilder builder;
+    PointBatch train_points, val_points, test_points;
+    builder.select(all, split.train, train_points);
+    builder.select(all, split.validation, val_points);
+    builder.select(all, split.test, test_points);
     auto pick = [&](const std::vector<std::size_t>& idx) {
         std::vector<std::uint8_t> y(idx.size());
         for (std::size_t i = 0; i < idx.size(); ++i) y[i] = labels[idx[i]];
@@ -55,39 +108,52 @@ void train(Context& context, const TrainOptions& o) {
     };
     const auto y_train = pick(split.train), y_val = pick(split.validation), y_test = pick(split.test);
 
+    MlpBatchClassifier classifier(fit);
     Progress progress(context, "train", cfg.epochs);
+    classifier.set_on_epoch([&](const EpochRecord& e) { progress.update(e.epoch); });
     const auto t0 = std::chrono::steady_clock::now();
-    TrainingResult r = train_mlp(x_train, y_train, x_val, y_val, FeatureNormalizer::error_feature_scaling(raw), cfg,
-                                 [&](const EpochRecord& e) { progress.update(e.epoch); });
+    Rng rng(o.seed);
+    classifier.fit(train_points, y_train, val_points, y_val, rng);
     progress.finish();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
+    std::vector<std::uint8_t> predicted(y_test.size());
+    classifier.classify(test_points, predicted);
+    const ConfusionMatrix cm = confusion_matrix(y_test, predicted);
+
+    MlpModel model = classifier.model();
     std::ostringstream provenance;
     provenance << o.data << " (" << ds.size() << " rows); balanced split seed " << o.seed << " (train "
                << split.train.size() << ", validation " << split.validation.size() << ", test " << split.test.size()
                << "); preset " << o.preset << ", scaling " << o.scaling << ", lr " << cfg.learning_rate << ", batch "
-               << cfg.batch_size << ", best epoch " << r.best_epoch << " of " << cfg.epochs;
-    r.model.trained_on = provenance.str();
+               << cfg.batch_size << ", best epoch " << classifier.best_epoch() << " of " << cfg.epochs;
+    model.trained_on = provenance.str();
 
-    MlpClassifier classifier(r.model);
-    std::vector<std::uint8_t> predicted(y_test.size());
-    classifier.classify(x_test, predicted);
-    const ConfusionMatrix cm = confusion_matrix(y_test, predicted);
-
-    save_mlp(o.out, r.model);
-    const std::string curves = o.curves.empty() ? o.out + ".curves.csv" : o.curves;
-    write_training_curves(curves, r.history);
+    // both files or neither: serialise both first, then write; if the second write fails, the
+    // first file is removed again
+    std::ostringstream model_text, curves_text;
+    write_mlp(model_text, model);
+    write_training_curves(curves_text, classifier.history());
+    write_file_atomically(o.out, [&](std::ostream& out) { out << model_text.str(); });
+    try {
+        write_file_atomically(curves, [&](std::ostream& out) { out << curves_text.str(); });
+    } catch (...) {
+        std::error_code ec;
+        std::filesystem::remove(o.out, ec);
+        throw;
+    }
 
     if (o.json) {
         print_json(context, {{"model", o.out},
                              {"curves", curves},
-                             {"shape", r.model.shape_string()},
+                             {"shape", model.shape_string()},
+                             {"inputs", model.input_names()},
                              {"preset", o.preset},
                              {"scaling", o.scaling},
                              {"seed", o.seed},
                              {"epochs", cfg.epochs},
-                             {"best_epoch", r.best_epoch},
-                             {"best_val_loss", r.best_val_loss},
+                             {"best_epoch", classifier.best_epoch()},
+                             {"best_val_loss", classifier.best_val_loss()},
                              {"train_seconds", seconds},
                              {"train", split.train.size()},
                              {"validation", split.validation.size()},
@@ -100,13 +166,13 @@ void train(Context& context, const TrainOptions& o) {
                                             {"tn", cm.true_negative}, {"fn", cm.false_negative}}}});
         return;
     }
-    context.out << std::fixed << std::setprecision(2) << "trained " << r.model.shape_string() << " (" << o.preset
-                << " preset, " << o.scaling << ") on " << split.train.size() << " points in " << seconds
-                << " s; best validation loss " << std::setprecision(4) << r.best_val_loss << " at epoch " << r.best_epoch
-                << " of " << cfg.epochs << '\n'
-                << std::setprecision(2) << "test (" << split.test.size() << " points): accuracy " << 100 * cm.accuracy()
-                << " %, precision " << 100 * cm.precision() << " %, recall " << 100 * cm.recall() << " %, F1 "
-                << 100 * cm.f1() << " %\n"
+    std::string inputs;
+    for (const auto& n : model.input_names()) inputs += (inputs.empty() ? "" : ",") + n;
+    context.out << std::fixed << std::setprecision(2) << "trained " << model.shape_string() << " on " << inputs << " ("
+                << o.preset << " preset, " << o.scaling << ") on " << split.train.size() << " points in " << seconds
+                << " s; best epoch " << classifier.best_epoch() << " of " << cfg.epochs << '\n'
+                << "test (" << split.test.size() << " points): accuracy " << 100 * cm.accuracy() << " %, precision "
+                << 100 * cm.precision() << " %, recall " << 100 * cm.recall() << " %, F1 " << 100 * cm.f1() << " %\n"
                 << "model: " << o.out << "\ncurves: " << curves << '\n';
 }
 
@@ -116,12 +182,19 @@ const Register train_command{"train", [](CLI::App& app, Context& context) {
     cmd->add_option("--data", o->data, "Labelled CSV (u1,v1,z1,id1,u2,v2,id2,class,e_I,e_Re,e_D[,...])")->required();
     cmd->add_option("--out", o->out, "Weights file to write")->required();
     cmd->add_option("--preset", o->preset, "Training preset")->check(CLI::IsMember({"paper", "default"}))->capture_default_str();
-    cmd->add_option("--hidden", o->hidden, "Hidden layer widths, e.g. 64,64 (default: the preset's 64,64)")->delimiter(',');
+    cmd->add_option("--hidden", o->hidden,
+                    "Hidden layer widths, e.g. 64,64 (default: the preset's 64,64; each at most " +
+                        std::to_string(limits::kMaxMlpLayerWidth) + ", at most " +
+                        std::to_string(limits::kMaxMlpLayers - 1) + " layers)")
+        ->delimiter(',');
     cmd->add_option("--seed", o->seed, "Seed of the split, the initialisation and the shuffling")->capture_default_str();
     cmd->add_option("--scaling", o->scaling, "Feature transform before the z-score (log1p on e_I and e_Re, or raw)")
         ->check(CLI::IsMember({"log1p", "raw"}))
         ->capture_default_str();
-    cmd->add_option("--epochs", o->epochs, "Override the preset's epoch count");
+    cmd->add_option("--epochs", o->epochs, "Override the preset's epoch count (at least 1)");
+    cmd->add_option("--context-features", o->context_features,
+                    "Train mlp+: these box-context inputs after the errors, e.g. depth_z,depth_robust_z,box_u,box_v "
+                    "(needs the CSV's track column)");
     cmd->add_option("--curves", o->curves, "Per-epoch CSV (epoch,lr,train_loss,val_loss,val_accuracy); default MODEL.curves.csv");
     cmd->add_flag("--json", o->json, "Print one JSON object");
     cmd->callback([&context, o] { train(context, *o); });

@@ -74,9 +74,8 @@ struct LabelledDrive {
     LabelSummary summary;
 };
 
-/// The extra columns the builder writes after the paper's eleven.
-inline constexpr std::array<std::string_view, 5> kLabelExtraColumns{"track", "object", "ambiguous", "motion_px",
-                                                                    "in_object"};
+/// The extra columns the builder writes after the paper's eleven (defined in dataset.hpp).
+using mlpslam::kLabelExtraColumns;
 
 /// Median of a copy of `v` (NaN when empty).
 [[nodiscard]] inline double median_of(std::vector<double> v) {

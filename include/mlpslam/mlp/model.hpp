@@ -4,6 +4,7 @@
 /// them, float32 weights, and the feature normaliser the model was trained with.
 
 #include <mlpslam/error.hpp>
+#include <mlpslam/limits.hpp>
 #include <mlpslam/normalization.hpp>
 
 #include <algorithm>
@@ -30,14 +31,30 @@ struct MlpLayer {
     [[nodiscard]] float w(std::size_t j, std::size_t k) const noexcept { return weights[j * inputs + k]; }
 };
 
+/// The input names a model without names reads: e_I, e_D, e_Re for its first three inputs (what
+/// every version-1 weights file was trained on), then input4, input5, ... (unknown to mlpslam).
+[[nodiscard]] inline std::vector<std::string> default_mlp_input_names(std::size_t dims) {
+    std::vector<std::string> names;
+    for (std::size_t k = 0; k < dims; ++k)
+        names.push_back(k < kErrorFeatureCount ? std::string(kErrorFeatureNames[k]) : "input" + std::to_string(k + 1));
+    return names;
+}
+
 /// A trained (or to be trained) MLP: normaliser, then layers with ReLU after all but the last.
 struct MlpModel {
     FeatureNormalizer normalizer;  ///< applied to the raw features first (log1p and z-score)
     std::vector<MlpLayer> layers;  ///< at least one; the last has kMlpOutputs outputs
     std::string trained_on;        ///< free-text provenance: data file, split seed, preset, ...
+    /// Name of each input row, in order (classifier_inputs.hpp: e_I, e_D, e_Re, depth_z, ...);
+    /// empty: default_mlp_input_names().
+    std::vector<std::string> inputs;
 
     /// Number of input features D.
     [[nodiscard]] std::size_t input_dims() const noexcept { return layers.empty() ? 0 : layers.front().inputs; }
+    /// The input names (inputs, or the defaults when it is empty).
+    [[nodiscard]] std::vector<std::string> input_names() const {
+        return inputs.empty() ? default_mlp_input_names(input_dims()) : inputs;
+    }
     /// Widths D, H1, ..., 2.
     [[nodiscard]] std::vector<std::size_t> layer_sizes() const {
         std::vector<std::size_t> s;
@@ -68,12 +85,29 @@ struct MlpModel {
         return s;
     }
 
+    /// Checks widths (D, hidden..., 2) against the limits without building anything.
+    /// @throws InvalidArgument for a zero width, a width above limits::kMaxMlpLayerWidth, more
+    /// than limits::kMaxMlpLayers layers, or D above kMlpMaxInputDims.
+    static void check_widths(const std::vector<std::size_t>& sizes) {
+        if (sizes.size() > limits::kMaxMlpLayers + 1)
+            throw InvalidArgument("MlpModel: " + std::to_string(sizes.size() - 1) + " layers, at most " +
+                                  std::to_string(limits::kMaxMlpLayers) + " (limits::kMaxMlpLayers)");
+        if (!sizes.empty() && (sizes[0] < 1 || sizes[0] > kMlpMaxInputDims))
+            throw InvalidArgument("MlpModel: " + std::to_string(sizes[0]) + " input features, expected 1.." +
+                                  std::to_string(kMlpMaxInputDims));
+        for (auto w : sizes)
+            if (w == 0 || w > limits::kMaxMlpLayerWidth)
+                throw InvalidArgument("MlpModel: layer width " + std::to_string(w) + " outside 1.." +
+                                      std::to_string(limits::kMaxMlpLayerWidth) + " (limits::kMaxMlpLayerWidth)");
+    }
+
     /// A model of the given widths (D, hidden..., 2) with zero weights and an identity normaliser
     /// (raw scaling, mean 0, std 1).
     /// @throws InvalidArgument as validate().
     [[nodiscard]] static MlpModel zeros(const std::vector<std::size_t>& sizes) {
         MlpModel m;
         if (sizes.size() < 2) throw InvalidArgument("MlpModel: need at least an input and an output width");
+        check_widths(sizes);  // before allocating anything
         for (std::size_t i = 0; i + 1 < sizes.size(); ++i) {
             MlpLayer l;
             l.inputs = sizes[i];
@@ -89,12 +123,16 @@ struct MlpModel {
         return m;
     }
 
-    /// Checks shapes and values: 1 <= D <= kMlpMaxInputDims, consecutive widths chain, the last
-    /// layer has 2 outputs, every weight, bias, mean is finite, every std finite and > 0, and the
-    /// normaliser has D entries.
+    /// Checks shapes and values: 1 <= D <= kMlpMaxInputDims, at most limits::kMaxMlpLayers layers
+    /// each at most limits::kMaxMlpLayerWidth wide, consecutive widths chain, the last layer has 2
+    /// outputs, every weight, bias, mean is finite, every std finite and > 0, the normaliser has D
+    /// entries, and the input names (when given) are D distinct words of printable ASCII.
     /// @throws InvalidArgument naming the first problem.
     void validate() const {
         if (layers.empty()) throw InvalidArgument("MlpModel: no layers");
+        if (layers.size() > limits::kMaxMlpLayers)
+            throw InvalidArgument("MlpModel: " + std::to_string(layers.size()) + " layers, at most " +
+                                  std::to_string(limits::kMaxMlpLayers) + " (limits::kMaxMlpLayers)");
         const std::size_t d = input_dims();
         if (d < 1 || d > kMlpMaxInputDims)
             throw InvalidArgument("MlpModel: " + std::to_string(d) + " input features, expected 1.." +
@@ -103,6 +141,10 @@ struct MlpModel {
             const auto& l = layers[i];
             const std::string name = "MlpModel: layer " + std::to_string(i + 1);
             if (l.inputs == 0 || l.outputs == 0) throw InvalidArgument(name + " has a zero width");
+            if (l.inputs > limits::kMaxMlpLayerWidth || l.outputs > limits::kMaxMlpLayerWidth)
+                throw InvalidArgument(name + " is " + std::to_string(l.inputs) + "x" + std::to_string(l.outputs) +
+                                      ", wider than " + std::to_string(limits::kMaxMlpLayerWidth) +
+                                      " (limits::kMaxMlpLayerWidth)");
             if (i > 0 && l.inputs != layers[i - 1].outputs)
                 throw InvalidArgument(name + " has " + std::to_string(l.inputs) + " inputs but the layer before has " +
                                       std::to_string(layers[i - 1].outputs) + " outputs");
@@ -125,6 +167,21 @@ struct MlpModel {
             if (!std::isfinite(n.mean[k]) || !std::isfinite(n.stddev[k]) || !(n.stddev[k] > 0.0f))
                 throw InvalidArgument("MlpModel: normaliser feature " + std::to_string(k + 1) +
                                       " needs a finite mean and a finite std > 0");
+        if (!inputs.empty()) {
+            if (inputs.size() != d)
+                throw InvalidArgument("MlpModel: " + std::to_string(inputs.size()) + " input names for " +
+                                      std::to_string(d) + " inputs");
+            for (std::size_t k = 0; k < d; ++k) {
+                const std::string& w = inputs[k];
+                bool printable = !w.empty() && w.size() <= 64;
+                for (char c : w) printable = printable && c > ' ' && c < 127;
+                if (!printable)
+                    throw InvalidArgument("MlpModel: input name " + std::to_string(k + 1) +
+                                          " must be 1-64 printable ASCII characters without spaces");
+                for (std::size_t j = 0; j < k; ++j)
+                    if (inputs[j] == w) throw InvalidArgument("MlpModel: input '" + w + "' is named twice");
+            }
+        }
     }
 };
 
