@@ -189,6 +189,11 @@ TEST_CASE("model inputs: named, gathered from a batch, refused when the batch la
     CHECK(mlp.model().inputs == plus.names());
     std::vector<std::uint8_t> out(with.size());
     CHECK_THROWS_WITH(mlp.classify(without, out), Catch::Contains("'depth_robust_z'"));
+    FeatureBatch rows;
+    const FeatureView model_rows = model_input_rows(mlp.model(), with, rows);
+    CHECK(model_rows.dims == 4);
+    CHECK(model_rows(3, 5) == v(3, 5));
+    CHECK_THROWS_WITH(model_input_rows(mlp.model(), without, rows), Catch::Contains("'depth_robust_z'"));
     MlpBatchClassifier loaded(mlp.model());
     std::vector<std::uint8_t> a(with.size()), b(with.size());
     mlp.classify(with, a);

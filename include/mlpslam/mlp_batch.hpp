@@ -26,6 +26,15 @@
 
 namespace mlpslam {
 
+/// The input rows `model` reads (the inputs its weights file names, in order) built from `batch`
+/// into `out` (a view of batch.errors when the model reads exactly the three errors). For a
+/// per-frame path keep an MlpBatchClassifier (or a ClassifierInputs) instead: this resolves the
+/// names on every call.
+/// @throws InvalidArgument naming an input mlpslam cannot build or `batch` lacks, before any work.
+[[nodiscard]] inline FeatureView model_input_rows(const MlpModel& model, const PointBatch& batch, FeatureBatch& out) {
+    return ClassifierInputs(model.input_names()).gather(batch, out);
+}
+
 /// How an MlpBatchClassifier is trained.
 struct MlpFitConfig {
     TrainerConfig trainer = TrainerConfig::defaults();  ///< its seed is not used: fit() takes the generator

@@ -166,12 +166,13 @@ void classify_eval(Context& context, const ClassifyEvalOptions& o) {
                 svm_params = to_json(r.params);
                 svm_params["test_accuracy"] = r.confusion.accuracy();
             }
-            if (!r.test_scores.empty())
+            if (!r.test_scores.empty()) {
                 for (const auto& p : roc_curve(parts.test.labels, r.test_scores)) {
-                std::ostringstream line;
-                line << std::setprecision(9) << methods[m].name << ',' << p.threshold << ',' << p.false_positive_rate
-                     << ',' << p.true_positive_rate << '\n';
-                roc_text += line.str();
+                    std::ostringstream line;
+                    line << std::setprecision(9) << methods[m].name << ',' << p.threshold << ','
+                         << p.false_positive_rate << ',' << p.true_positive_rate << '\n';
+                    roc_text += line.str();
+                }
             }
             runs[m].push_back(std::move(r));
             progress.update(s * methods.size() + m + 1);

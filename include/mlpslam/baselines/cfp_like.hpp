@@ -3,6 +3,7 @@
 /// CfpLike: the CFP-SLAM-like rule (1-D DBSCAN on a box's depths to drop background, then e_Re
 /// and e_D thresholds) and its fit on a training batch.
 
+#include <mlpslam/baselines/cfp_thresholds.hpp>
 #include <mlpslam/baselines/dbscan.hpp>
 #include <mlpslam/baselines/threshold_sweep.hpp>
 #include <mlpslam/box_context.hpp>
@@ -25,12 +26,6 @@
 #include <vector>
 
 namespace mlpslam {
-
-/// How CfpLike combines its two thresholds on the object's points.
-enum class CfpCombine : std::uint8_t {
-    And,  ///< dynamic if e_Re > tau_Re and e_D > tau_D (CFP-SLAM's combination)
-    Or,   ///< dynamic if e_Re > tau_Re or e_D > tau_D
-};
 
 /// Settings of CfpLike.
 struct CfpLikeConfig {
@@ -254,83 +249,14 @@ public:
     }
 
     /// Tunes tau_Re and tau_D for the current clustering settings on training points whose object
-    /// flags are given: tau_D over up to `max_d_cuts` quantile cuts of the object points' scaled
-    /// e_D (plus "no e_D condition"), and for each, tau_Re exactly by the sorted sweep.
-    /// Returns the training accuracy. O(max_d_cuts x n) after one sort.
+    /// flags are given (fit_cfp_thresholds). Returns the training accuracy.
     /// @throws InvalidArgument when sizes differ or there are no points.
     double fit_thresholds(FeatureView train, std::span<const std::uint8_t> is_object,
                           std::span<const std::uint8_t> labels, std::size_t max_d_cuts = 128) {
-        const std::size_t n = train.count;
-        if (labels.size() != n || is_object.size() != n)
-            throw InvalidArgument("CfpLike::fit_thresholds: features, object flags and labels differ in size");
-        if (n == 0) throw InvalidArgument("CfpLike::fit_thresholds: no points");
-        struct P {
-            double value;  // scaled e_Re
-            double d;      // scaled e_D
-            std::uint8_t label;
-        };
-        std::vector<P> obj;
-        std::size_t static_background = 0;
-        for (std::size_t i = 0; i < n; ++i) {
-            if (!is_object[i]) {
-                static_background += labels[i] == 0;
-                continue;
-            }
-            obj.push_back({scale_feature(scaling_[kReprojectionFeature], train(kReprojectionFeature, i)),
-                           scale_feature(scaling_[kEpipolarFeature], train(kEpipolarFeature, i)), labels[i]});
-        }
-        std::sort(obj.begin(), obj.end(), [](const P& a, const P& b) { return a.value < b.value; });
-        // tau_D candidates: below everything (no condition), quantile cuts, at the maximum
-        std::vector<double> ds;
-        for (const auto& p : obj) ds.push_back(p.d);
-        std::sort(ds.begin(), ds.end());
-        std::vector<double> cuts;
-        if (!ds.empty()) {
-            cuts.push_back(detail::cut_below(ds.front()));
-            const std::size_t m = std::min(max_d_cuts, ds.size());
-            for (std::size_t q = 1; q < m; ++q) {
-                const std::size_t k = q * ds.size() / m;
-                if (k > 0 && ds[k - 1] < ds[k]) cuts.push_back(detail::cut_between(ds[k - 1], ds[k]));
-            }
-            cuts.push_back(detail::cut_above(ds.back()));
-            cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
-        } else {
-            cuts.push_back(tau_d_);
-        }
-        std::size_t best = 0;
-        double best_re = tau_re_, best_d = tau_d_;
-        bool first = true;
-        std::vector<detail::ValueLabel> subset;
-        subset.reserve(obj.size());
-        for (double cut : cuts) {
-            // And: points with e_D <= cut are static; sweep e_Re on the others.
-            // Or:  points with e_D > cut are dynamic; sweep e_Re on the others.
-            std::size_t fixed_correct = static_background;
-            subset.clear();
-            for (const auto& p : obj) {
-                const bool d = p.d > cut;
-                if (config_.combine == CfpCombine::And) {
-                    if (d) subset.push_back({p.value, p.label});
-                    else fixed_correct += p.label == 0;
-                } else {
-                    if (!d) subset.push_back({p.value, p.label});
-                    else fixed_correct += p.label != 0;
-                }
-            }
-            std::size_t correct = fixed_correct;
-            double re = tau_re_;
-            if (!subset.empty()) {
-                const auto r = detail::sweep_sorted<detail::ValueLabel>(subset);
-                correct += r.correct_above;
-                re = r.threshold_above;
-            }
-            if (first || correct > best) {
-                best = correct, best_re = re, best_d = cut, first = false;
-            }
-        }
-        tau_re_ = best_re;
-        tau_d_ = best_d;
-        return static_cast<double>(best) / static_cast<double>(n);
+        const CfpThresholds t =
+            fit_cfp_thresholds(train, is_object, labels, scaling_, config_.combine, {tau_re_, tau_d_, 0.0}, max_d_cuts);
+        tau_re_ = t.tau_re, tau_d_ = t.tau_d;
+        return t.accuracy;
     }
 
     [[nodiscard]] const CfpLikeConfig& config() const noexcept { return config_; }
