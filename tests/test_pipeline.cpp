@@ -1,15 +1,19 @@
 // FilterPipeline: which points each mode hands to each pose, the labels it writes, the errors it
-// computes with the coarse pose, its refusals, and no allocation per frame after warm-up. The
-// solver here records its inputs (the pose solver itself is tested in test_pose.cpp; the
-// pipeline with the real solver in test_pipeline_solver.cpp).
+// computes with the coarse pose, its refusals, and no allocation per frame after warm-up. Most
+// cases use a solver that records its inputs (the pose solver itself is tested in
+// test_pose.cpp); the last ones run the bundled RobustPoseSolver and the MLP.
 
 #include "alloc_counter.hpp"
+#include "mlp_test_support.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <mlpslam/baselines.hpp>
 #include <mlpslam/concepts.hpp>
+#include <mlpslam/mlp_batch.hpp>
+#include <mlpslam/trainer.hpp>
 #include <mlpslam/pipeline.hpp>
+#include <mlpslam/pose.hpp>
 #include <mlpslam/random.hpp>
 
 #include <Eigen/Geometry>
@@ -300,4 +304,46 @@ TEST_CASE("Filter modes parse and print by their command-line names", "[pipeline
     CHECK_FALSE(parse_filter_mode("dynaslam"));
     CHECK(uses_classifier(FilterMode::Full));
     CHECK_FALSE(uses_boxes(FilterMode::ClassifierOnly));
+}
+
+TEST_CASE("FilterPipeline with the bundled solver recovers the ego motion among movers", "[pipeline][pose]") {
+    const Scene s(5);
+    for (const FilterMode mode : {FilterMode::None, FilterMode::Full, FilterMode::Oracle}) {
+        INFO("mode " << to_string(mode));
+        PipelineConfig config;
+        config.mode = mode;
+        FilterPipeline p(config, PointSlotLike(error_scaling(FeatureScaling::Raw), 4.0), RobustPoseSolver{});
+        FrameData f = s.frame();
+        f.motion_prior = RigidMotion::identity();  // no prior: a 1 m step from identity
+        const FrameReport& r = p.process(f);
+        REQUIRE(r.fine.ok);
+        const RigidMotion error = f.fine_motion.inverse() * s.motion;
+        if (mode == FilterMode::None) {
+            // the mover's 40 points are outliers to a good solver too: its chi2 test drops them
+            CHECK(error.translation.norm() < 1e-3);
+        } else {
+            CHECK(error.translation.norm() < 1e-6);
+            CHECK(error.rotation_angle_rad() < 1e-6);
+        }
+        if (mode == FilterMode::Full) CHECK(r.dynamic == s.count(Kind::MovingObject));
+    }
+}
+
+TEST_CASE("FilterPipeline with the MLP and the bundled solver allocates nothing after warm-up", "[pipeline][pose]") {
+    const Scene s(13);
+    const auto toy = test::separable_toy_set(400, 2);
+    TrainerConfig tc;
+    tc.hidden = {16};
+    tc.epochs = 3;
+    const std::vector<FeatureScaling> scaling{FeatureScaling::Log1p, FeatureScaling::Raw, FeatureScaling::Log1p};
+    const MlpModel model = train_mlp(toy.x, toy.y, toy.x, toy.y, scaling, tc).model;
+    PipelineConfig config;
+    config.mode = FilterMode::Full;
+    FilterPipeline p(config, MlpBatchClassifier(model), RobustPoseSolver{});
+    FrameData f = s.frame();
+    p.process(f);
+    p.process(f);
+    mlpslam::test::CountAllocations count;
+    for (int k = 0; k < 3; ++k) p.process(f);
+    CHECK(count.count() == 0);
 }

@@ -8,6 +8,7 @@
 /// @note Design sections 3, 4 and 9; the paper's Figure 2.
 
 #include <mlpslam/box_context.hpp>
+#include <mlpslam/classifier.hpp>
 #include <mlpslam/concepts.hpp>
 #include <mlpslam/depth_filter.hpp>
 #include <mlpslam/error.hpp>
@@ -15,6 +16,7 @@
 #include <mlpslam/features.hpp>
 #include <mlpslam/frame.hpp>
 #include <mlpslam/pipeline/modes.hpp>
+#include <mlpslam/point_batch.hpp>
 
 #include <chrono>
 #include <concepts>
@@ -40,41 +42,28 @@ struct FrameReport {
     bool errors_from_prior = false; ///< the coarse pose failed, so the errors used the motion prior
 };
 
-/// A classifier that also reads the box grouping of the points it labels (CfpLike clusters the
-/// depths of each box).
-template <class C>
-concept GroupedPointClassifier = requires(C& classifier, const C& const_classifier, FeatureView features,
-                                          BoxContext context, std::span<std::uint8_t> labels) {
-    { const_classifier.input_dims() } -> std::convertible_to<std::size_t>;
-    classifier.classify(features, context, labels);
-};
-
 /// The classifier type of a pipeline whose mode uses none (none, oracle, boxdrop, boxes).
 /// FilterPipeline refuses a classifier mode with it.
 struct NoClassifier {
-    [[nodiscard]] std::size_t input_dims() const noexcept { return kErrorFeatureCount; }
-    void classify(FeatureView, std::span<std::uint8_t>) noexcept {}
+    void classify(const PointBatch&, std::span<std::uint8_t>) noexcept {}
 };
 
-/// The coarse-to-fine pipeline over one frame at a time. `Classifier` labels the candidates'
-/// error features (a PointClassifier reading the rows e_I, e_D, e_Re; a GroupedPointClassifier
-/// also gets their boxes); `Solver` is any PoseSolver (the bundled one, or the frontend's own).
-/// Not thread-safe; a warmed-up pipeline allocates nothing per frame (its buffers only grow).
-template <class Classifier, PoseSolver Solver>
-    requires(PointClassifier<Classifier> || GroupedPointClassifier<Classifier>)
+/// The coarse-to-fine pipeline over one frame at a time. `Classifier` is any BatchClassifier
+/// (classifier.hpp: MlpBatchClassifier, EpipolarOnly, PointSlotLike, CfpLike, or yours): it gets
+/// the candidates as a PointBatch (raw errors, box context computed over every point of each box,
+/// box groups and depths). `Solver` is any PoseSolver (the bundled RobustPoseSolver, or the
+/// frontend's own g2o/Ceres one). Not thread-safe; a warmed-up pipeline allocates nothing per
+/// frame (its buffers only grow).
+template <BatchClassifier Classifier, PoseSolver Solver>
 class FilterPipeline {
 public:
-    /// @throws InvalidArgument for a classifier mode with NoClassifier, or a classifier that
-    /// reads other inputs than the three error features.
+    /// @throws InvalidArgument for a classifier mode with NoClassifier.
     FilterPipeline(PipelineConfig config, Classifier classifier, Solver solver)
         : config_(config), depth_filter_(config.depth_filter), errors_(config.error_features),
           classifier_(std::move(classifier)), solver_(std::move(solver)) {
         if (uses_classifier(config_.mode) && std::same_as<Classifier, NoClassifier>)
             throw InvalidArgument("FilterPipeline: mode '" + std::string(to_string(config_.mode)) +
                                   "' needs a classifier");
-        if (uses_classifier(config_.mode) && classifier_.input_dims() != kErrorFeatureCount)
-            throw InvalidArgument("FilterPipeline: the classifier reads " + std::to_string(classifier_.input_dims()) +
-                                  " inputs; the pipeline feeds the three error features (e_I, e_D, e_Re)");
     }
 
     /// Runs the mode's stages on `frame` and writes frame.labels, frame.box_of_point,
@@ -203,42 +192,21 @@ private:
         return false;
     }
 
+    // The candidates as a PointBatch; in ClassifierOnly mode there are no boxes, so the batch has
+    // no box context (a model that reads some refuses it, naming the input).
     void classify_candidates(FrameData& frame) {
         const auto t = Clock::now();
-        const std::size_t n = frame.correspondences.size();
-        candidate_index_.clear();
-        for (std::size_t i = 0; i < n; ++i)
-            if (frame.labels[i] == PointLabel::Candidate) candidate_index_.push_back(i);
-        const std::size_t m = candidate_index_.size();
+        builder_.build(frame, depth_filter_.box_stats(), batch_, FramePoints::Candidates);
+        if (config_.mode == FilterMode::ClassifierOnly) batch_.has_box_context = false;
+        const std::size_t m = batch_.size();
         report_.candidates = m;
-        input_.resize(kErrorFeatureCount, m);
-        for (std::size_t k = 0; k < m; ++k) {
-            const ErrorFeature& e = frame.errors[candidate_index_[k]];
-            input_(kIntensityFeature, k) = e.intensity;
-            input_(kEpipolarFeature, k) = e.epipolar_px;
-            input_(kReprojectionFeature, k) = e.reprojection_px2;
-        }
         verdict_.assign(m, kStaticClass);
-        if constexpr (GroupedPointClassifier<Classifier>) {
-            group_.resize(m);
-            depth_.resize(m);
-            for (std::size_t k = 0; k < m; ++k) {
-                const std::size_t i = candidate_index_[k];
-                const int b = frame.box_of_point[i];
-                group_[k] = b < 0 ? BoxContext::kNoGroup : static_cast<std::uint32_t>(b);
-                depth_[k] = frame.correspondences[i].depth1_m;
-            }
-            report_.timings.box_context_ms = ms_since(t);
-            const auto tc = Clock::now();
-            if (m > 0) classifier_.classify(input_.view(), BoxContext{group_, depth_}, verdict_);
-            report_.timings.classifier_ms = ms_since(tc);
-        } else {
-            const auto tc = Clock::now();
-            if (m > 0) classifier_.classify(input_.view(), verdict_);
-            report_.timings.classifier_ms = ms_since(tc);
-        }
+        report_.timings.box_context_ms = ms_since(t);
+        const auto tc = Clock::now();
+        if (m > 0) classifier_.classify(batch_, verdict_);
+        report_.timings.classifier_ms = ms_since(tc);
         for (std::size_t k = 0; k < m; ++k)
-            frame.labels[candidate_index_[k]] = verdict_[k] == kDynamicClass ? PointLabel::Dynamic : PointLabel::Static;
+            frame.labels[batch_.source_index[k]] = verdict_[k] == kDynamicClass ? PointLabel::Dynamic : PointLabel::Static;
     }
 
     void finish(const FrameData& frame, Clock::time_point start) noexcept {
@@ -253,11 +221,9 @@ private:
     Solver solver_;
     FrameReport report_;
     std::vector<std::uint8_t> use_;
-    std::vector<std::size_t> candidate_index_;
-    FeatureBatch input_;
+    PointBatchBuilder builder_;
+    PointBatch batch_;
     std::vector<std::uint8_t> verdict_;
-    std::vector<std::uint32_t> group_;
-    std::vector<float> depth_;
 };
 
 }  // namespace mlpslam

@@ -6,10 +6,12 @@
 
 #include "mlpslam/cli.hpp"
 
+#include <mlpslam/baselines.hpp>
 #include <mlpslam/error.hpp>
+#include <mlpslam/eval/protocol.hpp>
 #include <mlpslam/kitti/run.hpp>
 #include <mlpslam/kitti/sequence.hpp>
-#include <mlpslam/mlp.hpp>
+#include <mlpslam/mlp_batch.hpp>
 #include <mlpslam/mlp_io.hpp>
 #include <mlpslam/opencv/draw.hpp>
 #include <mlpslam/opencv/stereo_vo.hpp>
@@ -19,6 +21,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -40,6 +43,8 @@ struct RunCommandOptions {
     std::string mode = "full";
     std::string out;
     std::string model;
+    std::string boxes;
+    std::string fit_on;
     int features = 2000;
     double max_depth_m = 0.0;
     std::size_t first = 0;
@@ -154,12 +159,17 @@ void run_command(Context& context, const RunCommandOptions& o) {
         throw InvalidArgument("give either --kitti-raw DATE_DIR --drive DRIVE or --kitti-odom ROOT --seq NN");
     if (raw && o.drive.empty()) throw InvalidArgument("--kitti-raw needs --drive");
     if (!raw && o.seq.empty()) throw InvalidArgument("--kitti-odom needs --seq");
-    const auto mode = parse_filter_mode(o.mode);
-    if (!mode) throw InvalidArgument("unknown --mode '" + o.mode + "'");
+    if (raw && !o.boxes.empty()) throw InvalidArgument("--boxes is for --kitti-odom (a raw drive has its tracklets)");
+    // epipolar, pointslot, cfp: the full pipeline with that rule in place of the MLP
+    const std::string rule = o.mode == "epipolar" || o.mode == "pointslot" || o.mode == "cfp" ? o.mode : "";
+    const auto mode = rule.empty() ? parse_filter_mode(o.mode) : std::optional<FilterMode>(FilterMode::Full);
+    if (!mode) throw InvalidArgument("unknown --mode '" + o.mode + "' (none, oracle, boxdrop, boxes, mlp, full, epipolar, pointslot, cfp)");
+    if (!rule.empty() && o.fit_on.empty())
+        throw InvalidArgument("mode '" + o.mode + "' needs --fit-on CSV (a labelled CSV whose training split fits the rule)");
     check_output_path(o.out, "--out");
     if (!o.figure_out.empty()) check_output_path(o.figure_out, "--figure-out");
     kitti::StereoSequence sequence =
-        raw ? kitti::raw_sequence(o.kitti_raw, o.drive, true) : kitti::odometry_sequence(o.kitti_odom, o.seq);
+        raw ? kitti::raw_sequence(o.kitti_raw, o.drive, true) : kitti::odometry_sequence(o.kitti_odom, o.seq, o.boxes);
     if (o.first > 0 || o.frames > 0) sequence.restrict_frames(o.first, o.frames);
     if (!o.figure_out.empty() && (o.figure_frame < 1 || static_cast<std::size_t>(o.figure_frame) >= sequence.size()))
         throw InvalidArgument("--figure " + std::to_string(o.figure_frame) + " is not a tracked frame (1.." +
@@ -167,9 +177,28 @@ void run_command(Context& context, const RunCommandOptions& o) {
     if (uses_boxes(*mode) && !sequence.has_boxes())
         throw InvalidArgument("mode '" + o.mode + "' needs object boxes, and " + sequence.name +
                               " has none (modes without boxes: none, mlp)");
-    if (uses_classifier(*mode)) {
+    if (!rule.empty()) {
+        // The rule in place of the MLP, fitted on the training split of a labelled CSV (seed 1,
+        // ambiguous rows and movers under 1 px left out: Table 1's protocol).
+        eval::ProtocolConfig pc;
+        pc.filter.drop_ambiguous = true;
+        pc.filter.min_motion_px = 1.0;
+        pc.first_seed = 1;
+        const eval::EvalData data = eval::EvalData::load(o.fit_on);
+        const eval::EvalProtocol protocol(data, pc);
+        const ErrorScaling scaling = error_scaling(FeatureScaling::Log1p);
+        auto fit = [&](auto classifier) {
+            const eval::MethodRun fitted = eval::run_method(classifier, protocol.parts(0), eval::RunOptions{false, false});
+            context.err << "mlpslam run: " << rule << " fitted on " << o.fit_on << " (test split accuracy "
+                        << 100.0 * fitted.confusion.accuracy() << " %)\n";
+            run_with(context, o, sequence, *mode, std::move(classifier));
+        };
+        if (rule == "epipolar") fit(EpipolarOnly(scaling));
+        else if (rule == "pointslot") fit(PointSlotLike(scaling));
+        else fit(CfpLike(scaling));
+    } else if (uses_classifier(*mode)) {
         if (o.model.empty()) throw InvalidArgument("mode '" + o.mode + "' needs --model (MLP weights, see mlpslam train)");
-        run_with(context, o, sequence, *mode, MlpClassifier(load_mlp(o.model)));
+        run_with(context, o, sequence, *mode, MlpBatchClassifier(load_mlp(o.model)));
     } else {
         run_with(context, o, sequence, *mode, NoClassifier{});
     }
@@ -182,9 +211,12 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
     cmd->add_option("--drive", o->drive, "Drive folder name or number (0001)");
     cmd->add_option("--kitti-odom", o->kitti_odom, "KITTI odometry root (holding sequences/ and poses/)");
     cmd->add_option("--seq", o->seq, "Odometry sequence name (00, 01, ...)");
-    cmd->add_option("--mode", o->mode, "none, oracle, boxdrop, boxes, mlp or full")->capture_default_str();
+    cmd->add_option("--mode", o->mode, "none, oracle, boxdrop, boxes, mlp, full, or epipolar, pointslot, cfp (full with that rule)")->capture_default_str();
     cmd->add_option("--out", o->out, "Trajectory to write (KITTI poses, camera-to-world)")->required();
     cmd->add_option("--model", o->model, "MLP weights for the modes mlp and full");
+    cmd->add_option("--fit-on", o->fit_on, "Labelled CSV whose training split fits the rule of epipolar, pointslot, cfp");
+    cmd->add_option("--boxes", o->boxes,
+                    "KITTI tracking label file for --kitti-odom (default: sequences/NN/labels.txt when it exists)");
     cmd->add_option("--features", o->features, "ORB features per image")
         ->check(CLI::Range(100, 100000))
         ->capture_default_str();

@@ -8,6 +8,8 @@
 #include <mlpslam/geometry.hpp>
 #include <mlpslam/kitti/odometry.hpp>
 #include <mlpslam/kitti/raw.hpp>
+#include <mlpslam/kitti/sim_labeller.hpp>
+#include <mlpslam/kitti/tracking_labels.hpp>
 #include <mlpslam/kitti/tracklets.hpp>
 #include <mlpslam/types.hpp>
 
@@ -99,10 +101,14 @@ inline void boxes_from_objects(const std::vector<FrameObject>& objects, std::vec
     return s;
 }
 
-/// A sequence in the KITTI odometry layout (no boxes: attach them with the tracking-label
-/// reader when there are some).
-/// @throws DataError from the loader.
-[[nodiscard]] inline StereoSequence odometry_sequence(const std::filesystem::path& root, const std::string& name) {
+/// A sequence in the KITTI odometry layout. Its boxes come from a KITTI tracking label file
+/// (tracking_labels.hpp: 2-D boxes, 3-D boxes, the moving flag): `labels` when given, else
+/// ROOT/sequences/NAME/labels.txt when it exists (what `mlpslam simulate` writes); without one
+/// the sequence has no boxes. With labels and ground-truth poses the 3-D objects are kept for
+/// scoring, as for a raw drive.
+/// @throws DataError from the loaders (naming the label file and line).
+[[nodiscard]] inline StereoSequence odometry_sequence(const std::filesystem::path& root, const std::string& name,
+                                                      const std::filesystem::path& labels = {}) {
     const OdometrySequence o = load_odometry_sequence(root, name);
     StereoSequence s;
     s.name = name;
@@ -112,6 +118,21 @@ inline void boxes_from_objects(const std::vector<FrameObject>& objects, std::vec
         s.right_images.push_back(o.right_image_path(i));
     }
     s.ground_truth = o.poses;
+    std::error_code ec;
+    const std::filesystem::path label_path =
+        !labels.empty() ? labels : (std::filesystem::exists(o.sequence_dir / "labels.txt", ec) ? o.sequence_dir / "labels.txt"
+                                                                                              : std::filesystem::path{});
+    if (!label_path.empty()) {
+        const SimulatedObjects objects = simulated_objects(read_tracking_labels(label_path), o);
+        s.boxes.resize(o.size());
+        s.box_is_moving.resize(o.size());
+        for (std::size_t t = 0; t < o.size(); ++t) boxes_from_objects(objects.by_frame[t], s.boxes[t], s.box_is_moving[t]);
+        if (s.has_ground_truth()) {
+            DriveObjects d;
+            d.by_frame = objects.by_frame;
+            s.objects = std::move(d);
+        }
+    }
     return s;
 }
 

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# Runs `mlpslam run` in every filter mode on the shared KITTI raw drive (frame to frame, gap 1)
+# and on simulated sequences, evaluates each trajectory, and writes the trajectory table
+# (markdown + JSON) to docs/data/results/trajectory_*.{md,json}, a trajectory plot per sequence
+# to docs/figures/ and a labelled frame of `full` (static blue, dynamic yellow).
+#
+#   bash scripts/make_trajectory_table.sh [MODEL]
+#
+# MODEL: MLP weights for the modes mlp and full (default: data/models/default.txt). Needs a built
+# release tree (cmake --preset release && cmake --build --preset release). A few minutes on 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin=build/release/bin/mlpslam
+model=${1:-data/models/default.txt}
+out=docs/data/results
+runs=$(mktemp -d)
+trap 'rm -rf "$runs"' EXIT
+mkdir -p "$out" docs/figures
+py=python3; [[ -x /usr/bin/python3 ]] && py=/usr/bin/python3
+modes=(none oracle boxdrop boxes mlp full)
+
+run_sequence() {  # name, gt file, then the source arguments of `mlpslam run`
+  local name=$1 gt=$2; shift 2
+  local plots=()
+  for m in "${modes[@]}"; do
+    echo "== $name $m" >&2
+    local extra=()
+    [[ $m == mlp || $m == full ]] && extra=(--model "$model")
+    if [[ $m == full ]]; then extra+=(--figure 40 --figure-out "docs/figures/run_${name}_full_frame_40.png"); fi
+    "$bin" --quiet run "$@" --mode "$m" "${extra[@]}" --out "$runs/${name}_$m.txt" --json > "$runs/${name}_$m.json"
+    plots+=("$m=$runs/${name}_$m.txt")
+  done
+  "$py" scripts/plot_trajectories.py --gt "$gt" --out "docs/figures/trajectories_${name}.png" \
+    --title "$name: frame-to-frame stereo VO, every filter mode" "${plots[@]}" >/dev/null
+  "$py" - "$runs" "$name" "${modes[@]}" > "$out/trajectory_${name}.md" <<'PY'
+import json, sys
+runs, name, modes = sys.argv[1], sys.argv[2], sys.argv[3:]
+rows = []
+print("| mode | ATE m | RPE trans m | RPE rot deg | t_err % | failed frames | fine inliers | filter ms (median / p90) | live F1 candidates % | live acc in-box % |")
+print("|---|---|---|---|---|---|---|---|---|---|")
+out = {}
+for m in modes:
+    j = json.load(open("%s/%s_%s.json" % (runs, name, m)))
+    out[m] = j
+    ll = j.get("live_labels", {})
+    cand = ll.get("candidates", {}); inb = ll.get("in_box", {})
+    t = j.get("t_err_pct")
+    print("| %s | %.3f | %.4f | %.4f | %s | %d | %.0f | %.2f / %.2f | %s | %s |" % (
+        m, j["ate_rmse_m"], j["rpe_trans_m"], j["rpe_rot_deg"], "%.2f" % t if t is not None else "n/a",
+        len(j["failures"]), j["mean_fine_inliers"], j["ms"]["filter_overhead"]["median"], j["ms"]["filter_overhead"]["p90"],
+        "%.1f (%d)" % (100 * cand["f1"], cand["points"]) if cand.get("points") else "-",
+        "%.1f (%d)" % (100 * inb["accuracy"], inb["points"]) if inb.get("points") else "-"))
+json.dump(out, open("%s/%s_all.json" % (runs, name), "w"))
+PY
+  cp "$runs/${name}_all.json" "$out/trajectory_${name}.json"
+}
+
+run_sequence kitti_0001 ../shared/data/kitti_raw/reference/2011_09_26_drive_0001_cam0_poses.txt \
+  --kitti-raw ../shared/data/kitti_raw/2011_09_26 --drive 2011_09_26_drive_0001_sync
+for scenario in junction parked; do
+  "$bin" --quiet simulate --out "$runs/sim" --seq "$scenario" --scenario "$scenario" --frames 120 --seed 1 >/dev/null
+  run_sequence "sim_$scenario" "$runs/sim/poses/$scenario.txt" --kitti-odom "$runs/sim" --seq "$scenario"
+done
+echo "wrote $out/trajectory_*.md and docs/figures/trajectories_*.png" >&2
