@@ -6,9 +6,12 @@
 #include <mlpslam/atomic_file.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/features.hpp>
+#include <mlpslam/limits.hpp>
 #include <mlpslam/random.hpp>
+#include <mlpslam/text_reader.hpp>
 #include <mlpslam/types.hpp>
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -17,10 +20,10 @@
 #include <filesystem>
 #include <fstream>
 #include <istream>
+#include <limits>
 #include <optional>
 #include <ostream>
 #include <span>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -75,9 +78,8 @@ public:
         for (std::size_t r = 0; r < rows.size(); ++r) {
             const std::string_view s = extra(r, *c);
             double v = 0;
-            const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
-            if (res.ec != std::errc{} || res.ptr != s.data() + s.size() || !std::isfinite(v))
-                throw DataError(source, line_of(r),
+            if (!parse_finite(s, v))
+                throw DataError(source, line_of(r), kLabelledCsvColumns.size() + *c + 1,
                                 "column '" + std::string(name) + "': expected a finite number, got '" + std::string(s) + "'");
             out[r] = v;
         }
@@ -137,26 +139,6 @@ public:
 
 namespace detail {
 
-inline std::string_view trim(std::string_view s) noexcept {
-    while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-    return s;
-}
-
-inline void split_csv_line(std::string_view line, std::vector<std::string_view>& fields) {
-    fields.clear();
-    std::size_t start = 0;
-    for (;;) {
-        const std::size_t comma = line.find(',', start);
-        if (comma == std::string_view::npos) {
-            fields.push_back(trim(line.substr(start)));
-            return;
-        }
-        fields.push_back(trim(line.substr(start, comma - start)));
-        start = comma + 1;
-    }
-}
-
 inline bool iequals(std::string_view a, std::string_view b) noexcept {
     if (a.size() != b.size()) return false;
     for (std::size_t i = 0; i < a.size(); ++i) {
@@ -164,12 +146,6 @@ inline bool iequals(std::string_view a, std::string_view b) noexcept {
         if (l(a[i]) != l(b[i])) return false;
     }
     return true;
-}
-
-inline bool parse_finite(std::string_view s, double& v) noexcept {
-    if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-    const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
-    return res.ec == std::errc{} && res.ptr == s.data() + s.size() && std::isfinite(v);
 }
 
 /// Shortest text that reads back to the same float.
@@ -181,39 +157,41 @@ inline void append_number(std::string& out, float v) {
 
 }  // namespace detail
 
-/// Parses a labelled CSV from a stream. A first line whose first field is not a number is the
+/// Parses a labelled CSV from a stream (LineReader: any line end, a leading UTF-8 BOM dropped,
+/// lines capped at limits::kMaxLineBytes). A first line whose first field is not a number is the
 /// header: its first eleven names must be the paper's (any case); later names become extra
 /// columns. Without a header, extra columns are named extra1, extra2, ... Empty lines are
-/// skipped. `class` is 0, 1, static or dynamic.
-/// @throws DataError naming `name` and the line for a wrong header, a missing or surplus field,
-/// a value that is not a finite number, a non-integral frame id, or an unknown class.
+/// skipped. `class` is 0, 1, static or dynamic; the float columns must be finite floats (|v| <=
+/// 3.4e38), the frame ids integers in int's range.
+/// @throws DataError naming `name`, the line and the column for a wrong header, a missing or
+/// surplus field, a value that is not a finite float, a non-integral frame id, an unknown class,
+/// or more than limits::kMaxDatasetRows rows.
 [[nodiscard]] inline LabelledDataset parse_labelled_csv(std::istream& in, const std::string& name) {
     LabelledDataset ds;
     ds.source = name;
-    std::string line;
+    LineReader reader(in, name);
+    std::string_view line;
     std::vector<std::string_view> fields;
-    std::size_t line_no = 0;
     std::size_t expected_fields = 0;
     bool first = true;
-    while (std::getline(in, line)) {
-        ++line_no;
-        const std::string_view view = detail::trim(line);
-        if (view.empty()) continue;
-        detail::split_csv_line(view, fields);
+    while (reader.next(line)) {
+        const std::size_t line_no = reader.line_number();
+        split_fields(line, ",", false, fields);
+        if (fields.size() == 1 && fields[0].empty()) continue;  // empty or blank line
         if (first) {
             first = false;
             double probe = 0;
-            if (!detail::parse_finite(fields[0], probe)) {  // header line
+            if (!parse_finite(fields[0], probe)) {  // header line
                 if (fields.size() < kLabelledCsvColumns.size())
                     throw DataError(name, line_no, "header has " + std::to_string(fields.size()) +
                                                        " columns, expected at least the 11 columns u1,v1,z1,id1,u2,v2,id2,class,e_I,e_Re,e_D");
                 for (std::size_t c = 0; c < kLabelledCsvColumns.size(); ++c)
                     if (!detail::iequals(fields[c], kLabelledCsvColumns[c]))
-                        throw DataError(name, line_no, "header column " + std::to_string(c + 1) + " is '" +
+                        throw DataError(name, line_no, c + 1, "header column " + std::to_string(c + 1) + " is '" +
                                                            std::string(fields[c]) + "', expected '" +
                                                            std::string(kLabelledCsvColumns[c]) + "'");
                 for (std::size_t c = kLabelledCsvColumns.size(); c < fields.size(); ++c) {
-                    if (fields[c].empty()) throw DataError(name, line_no, "header column " + std::to_string(c + 1) + " has no name");
+                    if (fields[c].empty()) throw DataError(name, line_no, c + 1, "header column " + std::to_string(c + 1) + " has no name");
                     ds.extra_columns.emplace_back(fields[c]);
                 }
                 expected_fields = fields.size();
@@ -228,70 +206,113 @@ inline void append_number(std::string& out, float v) {
         if (fields.size() != expected_fields)
             throw DataError(name, line_no, "has " + std::to_string(fields.size()) + " fields, expected " +
                                                std::to_string(expected_fields));
-        std::array<double, 11> v{};
+        if (ds.rows.size() >= limits::kMaxDatasetRows)
+            throw DataError(name, line_no, "more than " + std::to_string(limits::kMaxDatasetRows) +
+                                               " rows (limits::kMaxDatasetRows)");
+        auto column_error = [&](std::size_t c, const std::string& what) {
+            return DataError(name, line_no, c + 1, "column '" + std::string(kLabelledCsvColumns[c]) + "': " + what);
+        };
+        std::array<float, 11> v{};
         for (std::size_t c = 0; c < kLabelledCsvColumns.size(); ++c) {
-            if (c == 7) continue;  // class
-            if (!detail::parse_finite(fields[c], v[c]))
-                throw DataError(name, line_no, "column '" + std::string(kLabelledCsvColumns[c]) +
-                                                   "': expected a finite number, got '" + std::string(fields[c]) + "'");
+            if (c == 3 || c == 6 || c == 7) continue;  // frame ids, class
+            switch (parse_finite_float(fields[c], v[c])) {
+                case FloatParse::Ok: break;
+                case FloatParse::NotANumber:
+                    throw column_error(c, "expected a finite number, got '" + std::string(fields[c]) + "'");
+                case FloatParse::OutOfRange:
+                    throw column_error(c, "'" + std::string(fields[c]) + "' is beyond the float range (|v| <= 3.4e38)");
+            }
         }
-        for (std::size_t c : {std::size_t{3}, std::size_t{6}})
-            if (v[c] != std::floor(v[c]) || std::abs(v[c]) > 2e9)
-                throw DataError(name, line_no, "column '" + std::string(kLabelledCsvColumns[c]) +
-                                                   "': expected an integer frame index, got '" + std::string(fields[c]) + "'");
+        std::array<int, 2> ids{};
+        for (std::size_t k = 0; k < 2; ++k) {
+            const std::size_t c = k == 0 ? 3 : 6;
+            double d = 0;
+            if (!parse_finite(fields[c], d) || d != std::floor(d) || d < std::numeric_limits<int>::min() ||
+                d > std::numeric_limits<int>::max())
+                throw column_error(c, "expected an integer frame index, got '" + std::string(fields[c]) + "'");
+            ids[k] = static_cast<int>(d);
+        }
         LabelledPoint p;
         const std::string_view cls = fields[7];
         if (cls == "0" || detail::iequals(cls, "static")) p.label = kStaticClass;
         else if (cls == "1" || detail::iequals(cls, "dynamic")) p.label = kDynamicClass;
-        else throw DataError(name, line_no, "column 'class': expected 0, 1, static or dynamic, got '" + std::string(cls) + "'");
-        p.u1 = static_cast<float>(v[0]);
-        p.v1 = static_cast<float>(v[1]);
-        p.z1 = static_cast<float>(v[2]);
-        p.id1 = static_cast<int>(v[3]);
-        p.u2 = static_cast<float>(v[4]);
-        p.v2 = static_cast<float>(v[5]);
-        p.id2 = static_cast<int>(v[6]);
-        p.e_intensity = static_cast<float>(v[8]);
-        p.e_reprojection_px2 = static_cast<float>(v[9]);
-        p.e_epipolar_px = static_cast<float>(v[10]);
+        else throw column_error(7, "expected 0, 1, static or dynamic, got '" + std::string(cls) + "'");
+        p.u1 = v[0];
+        p.v1 = v[1];
+        p.z1 = v[2];
+        p.id1 = ids[0];
+        p.u2 = v[4];
+        p.v2 = v[5];
+        p.id2 = ids[1];
+        p.e_intensity = v[8];
+        p.e_reprojection_px2 = v[9];
+        p.e_epipolar_px = v[10];
         ds.rows.push_back(p);
         ds.source_lines.push_back(line_no);
         for (std::size_t c = kLabelledCsvColumns.size(); c < fields.size(); ++c) ds.extra_values.emplace_back(fields[c]);
     }
-    if (in.bad()) throw DataError(name, line_no, "read error");
     return ds;
 }
 
 /// Reads a labelled CSV file.
 /// @throws DataError naming the file when it cannot be opened, and as parse_labelled_csv.
 [[nodiscard]] inline LabelledDataset read_labelled_csv(const std::filesystem::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw DataError(path.string(), 0, "cannot open labelled CSV for reading");
+    std::ifstream in = open_text_file(path, "labelled CSV");
     return parse_labelled_csv(in, path.string());
 }
 
-/// Writes the header and rows (class as 0/1, floats in shortest round-trip form, extras as stored).
-/// @throws InvalidArgument when the extras do not fill rows x extra columns, or a name or value
-/// holds a comma or a line break (the file could not be read back).
+/// Writes the header and rows (class as 0/1, floats in shortest round-trip form, extras as
+/// stored). Whatever it writes, parse_labelled_csv reads back to the same rows, columns and extras.
+/// @throws InvalidArgument, before writing anything, when the extras do not fill rows x extra
+/// columns, a float is not finite, a name or value could not be read back as written (a comma, a
+/// line break, leading or trailing blanks, an empty name), a line would exceed
+/// limits::kMaxLineBytes, or there are more than limits::kMaxDatasetRows rows.
 inline void write_labelled_csv(std::ostream& out, const LabelledDataset& ds) {
     if (ds.extra_values.size() != ds.rows.size() * ds.extra_columns.size())
         throw InvalidArgument("write_labelled_csv: " + std::to_string(ds.extra_values.size()) + " extra values for " +
                               std::to_string(ds.rows.size()) + " rows x " + std::to_string(ds.extra_columns.size()) +
                               " extra columns");
-    auto plain = [](const std::string& v) { return v.find_first_of(",\r\n") == std::string::npos; };
-    for (const auto& c : ds.extra_columns)
-        if (c.empty() || !plain(c)) throw InvalidArgument("write_labelled_csv: extra column name '" + c + "' is empty or holds a comma or line break");
-    for (const auto& v : ds.extra_values)
-        if (!plain(v)) throw InvalidArgument("write_labelled_csv: extra value '" + v + "' holds a comma or line break");
+    if (ds.rows.size() > limits::kMaxDatasetRows)
+        throw InvalidArgument("write_labelled_csv: " + std::to_string(ds.rows.size()) + " rows, more than limits::kMaxDatasetRows");
+    auto readable = [](const std::string& v) {
+        if (v.find_first_of(",\r\n") != std::string::npos) return false;
+        return v.empty() || (v.front() != ' ' && v.front() != '\t' && v.back() != ' ' && v.back() != '\t');
+    };
+    std::size_t header_bytes = 64;
+    for (std::size_t c = 0; c < ds.extra_columns.size(); ++c) {
+        const std::string& name = ds.extra_columns[c];
+        if (name.empty() || !readable(name))
+            throw InvalidArgument("write_labelled_csv: extra column name '" + name +
+                                  "' is empty or holds a comma, a line break or leading or trailing blanks");
+        header_bytes += name.size() + 1;
+    }
+    if (header_bytes > limits::kMaxLineBytes)
+        throw InvalidArgument("write_labelled_csv: the header would be longer than limits::kMaxLineBytes");
+    const std::size_t e = ds.extra_columns.size();
+    for (std::size_t r = 0; r < ds.rows.size(); ++r) {
+        const auto& p = ds.rows[r];
+        for (float f : {p.u1, p.v1, p.z1, p.u2, p.v2, p.e_intensity, p.e_reprojection_px2, p.e_epipolar_px})
+            if (!std::isfinite(f))
+                throw InvalidArgument("write_labelled_csv: row " + std::to_string(r + 1) + " holds a non-finite value");
+        std::size_t bytes = 11 * 16;
+        for (std::size_t c = 0; c < e; ++c) {
+            const std::string& v = ds.extra_values[r * e + c];
+            if (!readable(v))
+                throw InvalidArgument("write_labelled_csv: extra value '" + v + "' (row " + std::to_string(r + 1) +
+                                      ") holds a comma, a line break or leading or trailing blanks");
+            bytes += v.size() + 1;
+        }
+        if (bytes > limits::kMaxLineBytes)
+            throw InvalidArgument("write_labelled_csv: row " + std::to_string(r + 1) + " would be longer than limits::kMaxLineBytes");
+    }
     std::string line;
     for (std::size_t c = 0; c < kLabelledCsvColumns.size(); ++c) {
         if (c) line += ',';
         line += kLabelledCsvColumns[c];
     }
-    for (const auto& e : ds.extra_columns) (line += ',') += e;
+    for (const auto& x : ds.extra_columns) (line += ',') += x;
     line += '\n';
     out << line;
-    const std::size_t e = ds.extra_columns.size();
     for (std::size_t r = 0; r < ds.rows.size(); ++r) {
         const auto& p = ds.rows[r];
         line.clear();

@@ -27,4 +27,22 @@ inline constexpr std::size_t kMaxFrames = std::size_t{1'000'000};
 /// Most correspondences of one frame handed to the pipeline.
 inline constexpr std::size_t kMaxPointsPerFrame = std::size_t{1'000'000};
 
+// Plausible ranges of physical values read from files. Values outside them are not wrong as
+// numbers but make every later result meaningless (a baseline of 1e-300 m gives infinite
+// depths, a position of 1e300 m loses every digit of a relative motion), so readers refuse them.
+
+/// Focal lengths fx, fy and the principal point's |cx|, |cy| of a calibration, pixels.
+inline constexpr double kMinFocalPx = 1.0;
+inline constexpr double kMaxFocalPx = 1e6;
+/// Stereo baseline of a calibration, metres (1 mm to 1 km).
+inline constexpr double kMinBaselineM = 1e-3;
+inline constexpr double kMaxBaselineM = 1e3;
+/// Largest |coordinate| of a position in a pose file, a calibration translation or a tracklet, metres.
+inline constexpr double kMaxCoordinateM = 1e8;
+/// OXTS altitude, metres (below the Dead Sea to above any aircraft).
+inline constexpr double kMinAltitudeM = -1e3;
+inline constexpr double kMaxAltitudeM = 1e5;
+/// Largest |roll|, |pitch|, |yaw| of an OXTS packet, radians (KITTI writes them in [-pi, pi]).
+inline constexpr double kMaxOxtsAngleRad = 6.2831853071795865;
+
 }  // namespace mlpslam::limits

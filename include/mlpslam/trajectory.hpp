@@ -7,6 +7,8 @@
 #include <mlpslam/atomic_file.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/geometry.hpp>
+#include <mlpslam/limits.hpp>
+#include <mlpslam/text_reader.hpp>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -14,7 +16,6 @@
 
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <filesystem>
@@ -41,24 +42,29 @@ struct TimedPose {
 
 namespace detail {
 
-/// Splits `line` at blanks, commas and tabs into numbers; false when a token is not a finite number.
-inline bool parse_numbers(std::string_view line, std::vector<double>& out) {
-    out.clear();
-    std::size_t i = 0;
-    while (i < line.size()) {
-        while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == ',' || line[i] == '\r')) ++i;
-        if (i == line.size()) break;
-        std::size_t j = i;
-        while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != ',' && line[j] != '\r') ++j;
-        std::string_view tok = line.substr(i, j - i);
-        if (!tok.empty() && tok.front() == '+') tok.remove_prefix(1);
-        double v = 0;
-        const auto res = std::from_chars(tok.data(), tok.data() + tok.size(), v);
-        if (res.ec != std::errc{} || res.ptr != tok.data() + tok.size() || !std::isfinite(v)) return false;
-        out.push_back(v);
-        i = j;
-    }
-    return true;
+/// The numbers of a pose line (blanks or commas between them) into `out`.
+/// @throws DataError naming `name`, the line and the token's column for a token that is not a
+/// finite number.
+inline void pose_line_numbers(std::string_view line, const std::string& name, std::size_t line_no,
+                              std::vector<std::string_view>& tokens, std::vector<double>& out) {
+    split_fields(line, ",", true, tokens);
+    out.resize(tokens.size());
+    for (std::size_t i = 0; i < tokens.size(); ++i)
+        if (!parse_finite(tokens[i], out[i]))
+            throw DataError(name, line_no, i + 1,
+                            "pose line: value " + std::to_string(i + 1) + " is not a finite number: '" +
+                                std::string(tokens[i].substr(0, 40)) + "'");
+}
+
+/// Throws unless the position is within limits::kMaxCoordinateM and the file within limits::kMaxFrames.
+inline void check_pose_line(const Eigen::Vector3d& t, std::size_t poses_so_far, const std::string& name,
+                            std::size_t line_no) {
+    if (!(t.cwiseAbs().maxCoeff() <= limits::kMaxCoordinateM))
+        throw DataError(name, line_no, "position (" + number_text(t.x()) + ", " + number_text(t.y()) + ", " +
+                                           number_text(t.z()) + ") m is beyond limits::kMaxCoordinateM = " +
+                                           number_text(limits::kMaxCoordinateM) + " m");
+    if (poses_so_far >= limits::kMaxFrames)
+        throw DataError(name, line_no, "more than " + std::to_string(limits::kMaxFrames) + " poses (limits::kMaxFrames)");
 }
 
 /// True for a line with nothing but blanks, or a '#' comment.
@@ -80,18 +86,20 @@ inline bool parse_numbers(std::string_view line, std::vector<double>& out) {
 }  // namespace detail
 
 /// Parses KITTI poses: one pose per non-blank line, 12 numbers, the 3x4 matrix [R | t] row-major.
-/// `name` is used in messages.
-/// @throws DataError naming `name` and the line for a line without exactly 12 finite numbers.
+/// `name` is used in messages. Lines come from LineReader (any line end, capped length).
+/// @throws DataError naming `name` and the line for a line without exactly 12 finite numbers, a
+/// rotation that is not one, a position beyond limits::kMaxCoordinateM, or more than
+/// limits::kMaxFrames poses.
 [[nodiscard]] inline std::vector<RigidMotion> parse_kitti_poses(std::istream& in, const std::string& name) {
     std::vector<RigidMotion> poses;
-    std::string line;
+    LineReader reader(in, name);
+    std::string_view line;
+    std::vector<std::string_view> tokens;
     std::vector<double> v;
-    std::size_t line_no = 0;
-    while (std::getline(in, line)) {
-        ++line_no;
+    while (reader.next(line)) {
+        const std::size_t line_no = reader.line_number();
         if (detail::is_blank_or_comment(line)) continue;
-        if (!detail::parse_numbers(line, v))
-            throw DataError(name, line_no, "KITTI pose line holds a token that is not a finite number");
+        detail::pose_line_numbers(line, name, line_no, tokens, v);
         if (v.size() != 12)
             throw DataError(name, line_no,
                             "KITTI pose line has " + std::to_string(v.size()) + " numbers, expected 12 (3x4 row-major)");
@@ -101,17 +109,16 @@ inline bool parse_numbers(std::string_view line, std::vector<double>& out) {
         const RigidMotion pose = RigidMotion::from_matrix3x4(m);
         if (!pose.is_valid(1e-4))
             throw DataError(name, line_no, "KITTI pose's rotation is not orthonormal with determinant +1");
+        detail::check_pose_line(pose.translation, poses.size(), name, line_no);
         poses.push_back(pose);
     }
-    if (in.bad()) throw DataError(name, line_no, "read error");
     return poses;
 }
 
 /// Reads a KITTI pose file (see parse_kitti_poses).
 /// @throws DataError naming the file when it cannot be opened or is malformed.
 [[nodiscard]] inline std::vector<RigidMotion> read_kitti_poses(const std::filesystem::path& path) {
-    std::ifstream in(path);
-    if (!in) throw DataError(path.string(), 0, "cannot open KITTI pose file for reading");
+    std::ifstream in = open_text_file(path, "KITTI pose file");
     return parse_kitti_poses(in, path.string());
 }
 
@@ -130,40 +137,41 @@ inline void write_kitti_poses(const std::filesystem::path& path, std::span<const
 /// Parses a TUM trajectory: "timestamp tx ty tz qx qy qz qw" per line, '#' comments allowed. The
 /// quaternion is normalised.
 /// @throws DataError naming `name` and the line for a line without exactly 8 finite numbers, a
-/// zero quaternion, or a timestamp that does not increase.
+/// zero quaternion, a timestamp that does not increase, a position beyond
+/// limits::kMaxCoordinateM, or more than limits::kMaxFrames poses.
 [[nodiscard]] inline std::vector<TimedPose> parse_tum_trajectory(std::istream& in, const std::string& name) {
     std::vector<TimedPose> poses;
-    std::string line;
+    LineReader reader(in, name);
+    std::string_view line;
+    std::vector<std::string_view> tokens;
     std::vector<double> v;
-    std::size_t line_no = 0;
-    while (std::getline(in, line)) {
-        ++line_no;
+    while (reader.next(line)) {
+        const std::size_t line_no = reader.line_number();
         if (detail::is_blank_or_comment(line)) continue;
-        if (!detail::parse_numbers(line, v))
-            throw DataError(name, line_no, "TUM pose line holds a token that is not a finite number");
+        detail::pose_line_numbers(line, name, line_no, tokens, v);
         if (v.size() != 8)
             throw DataError(name, line_no,
                             "TUM pose line has " + std::to_string(v.size()) + " numbers, expected 8 (t tx ty tz qx qy qz qw)");
         Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
-        if (!(q.norm() > 1e-12)) throw DataError(name, line_no, "TUM pose line has a zero quaternion");
+        if (!(q.norm() > 1e-12) || !std::isfinite(q.norm()))
+            throw DataError(name, line_no, "TUM pose line has a zero quaternion (or one too large to normalise)");
         q.normalize();
         if (!poses.empty() && !(v[0] > poses.back().timestamp_s))
-            throw DataError(name, line_no, "TUM timestamps must increase line by line (" + std::to_string(v[0]) +
-                                               " follows " + std::to_string(poses.back().timestamp_s) + ")");
+            throw DataError(name, line_no, "TUM timestamps must increase line by line (" + detail::number_text(v[0]) +
+                                               " follows " + detail::number_text(poses.back().timestamp_s) + ")");
         TimedPose p;
         p.timestamp_s = v[0];
         p.pose.rotation = q.toRotationMatrix();
         p.pose.translation = {v[1], v[2], v[3]};
+        detail::check_pose_line(p.pose.translation, poses.size(), name, line_no);
         poses.push_back(p);
     }
-    if (in.bad()) throw DataError(name, line_no, "read error");
     return poses;
 }
 
 /// Reads a TUM trajectory file (see parse_tum_trajectory).
 [[nodiscard]] inline std::vector<TimedPose> read_tum_trajectory(const std::filesystem::path& path) {
-    std::ifstream in(path);
-    if (!in) throw DataError(path.string(), 0, "cannot open TUM trajectory file for reading");
+    std::ifstream in = open_text_file(path, "TUM trajectory file");
     return parse_tum_trajectory(in, path.string());
 }
 
@@ -381,7 +389,8 @@ struct TrajectoryEvaluation {
 /// Aligns `estimate` to `ground_truth` (pose i with pose i) and computes ATE, RPE and the KITTI
 /// errors. The alignment is fitted on the positions and applied to the whole estimate, so the
 /// Sim(3) scale also scales the relative errors; SE(3) leaves them unchanged.
-/// @throws InvalidArgument for different lengths, fewer than 2 poses, or a zero rpe_step.
+/// @throws InvalidArgument for different lengths, fewer than 2 poses, or an rpe_step of 0 or one
+/// that leaves no pair of poses (rpe_step >= the number of poses).
 [[nodiscard]] inline TrajectoryEvaluation evaluate_trajectory(std::span<const RigidMotion> ground_truth,
                                                               std::span<const RigidMotion> estimate,
                                                               const TrajectoryEvaluationOptions& options = {}) {
@@ -390,6 +399,9 @@ struct TrajectoryEvaluation {
                               " ground-truth poses and " + std::to_string(estimate.size()) + " estimated poses");
     if (ground_truth.size() < 2) throw InvalidArgument("evaluate_trajectory: needs at least 2 poses");
     if (options.rpe_step == 0) throw InvalidArgument("evaluate_trajectory: rpe_step must be at least 1");
+    if (options.rpe_step >= ground_truth.size())
+        throw InvalidArgument("RPE step " + std::to_string(options.rpe_step) + ": no pair of poses is that many frames apart in a trajectory of " +
+                              std::to_string(ground_truth.size()) + " poses");
     TrajectoryEvaluation out;
     out.frames = ground_truth.size();
     if (options.alignment != TrajectoryAlignment::None) {
