@@ -4,6 +4,7 @@
 
 #include <mlpslam/error.hpp>
 #include <mlpslam/geometry.hpp>
+#include <mlpslam/limits.hpp>
 
 #include <Eigen/Core>
 
@@ -54,7 +55,8 @@ struct StereoCamera {
     /// Builds the camera from the rectified left and right 3x4 projection matrices (KITTI's P0/P1
     /// in odometry calib.txt, P_rect_00/P_rect_01 in raw calib_cam_to_cam.txt). The baseline is
     /// -P1(0,3) / P1(0,0) relative to the left camera's own offset P0(0,3).
-    /// @throws InvalidArgument when the matrices are not a rectified stereo pair.
+    /// @throws InvalidArgument when the matrices are not a rectified stereo pair, or fx, fy, cx,
+    /// cy or the baseline lie outside the plausible ranges of limits.hpp (the message gives the value).
     [[nodiscard]] static StereoCamera from_projection_matrices(const Eigen::Matrix<double, 3, 4>& p_left,
                                                                const Eigen::Matrix<double, 3, 4>& p_right,
                                                                int width_px = 0, int height_px = 0) {
@@ -65,15 +67,28 @@ struct StereoCamera {
         c.fy = p_left(1, 1);
         c.cx = p_left(0, 2);
         c.cy = p_left(1, 2);
+        using detail::number_text;
         if (!(c.fx > 0) || !(c.fy > 0))
-            throw InvalidArgument("stereo projection matrix has a non-positive focal length fx=" + std::to_string(c.fx) +
-                                  " fy=" + std::to_string(c.fy));
+            throw InvalidArgument("stereo projection matrix has a non-positive focal length fx=" + number_text(c.fx) +
+                                  " fy=" + number_text(c.fy));
+        if (!(c.fx >= limits::kMinFocalPx && c.fx <= limits::kMaxFocalPx && c.fy >= limits::kMinFocalPx &&
+              c.fy <= limits::kMaxFocalPx))
+            throw InvalidArgument("implausible focal length fx=" + number_text(c.fx) + " fy=" + number_text(c.fy) +
+                                  " px (limits: " + number_text(limits::kMinFocalPx) + " to " +
+                                  number_text(limits::kMaxFocalPx) + " px)");
+        if (!(std::abs(c.cx) <= limits::kMaxFocalPx && std::abs(c.cy) <= limits::kMaxFocalPx))
+            throw InvalidArgument("implausible principal point cx=" + number_text(c.cx) + " cy=" + number_text(c.cy) +
+                                  " px (limit: |c| <= " + number_text(limits::kMaxFocalPx) + " px)");
         if (std::abs(p_right(0, 0) - c.fx) > 1e-6 * c.fx || std::abs(p_right(0, 2) - c.cx) > 1e-3)
             throw InvalidArgument("left and right projection matrices differ in intrinsics: not a rectified pair");
         c.baseline_m = (p_left(0, 3) - p_right(0, 3)) / c.fx;
         if (!(c.baseline_m > 0))
             throw InvalidArgument("stereo baseline from the projection matrices is not positive: " +
-                                  std::to_string(c.baseline_m) + " m");
+                                  number_text(c.baseline_m) + " m");
+        if (!(c.baseline_m >= limits::kMinBaselineM && c.baseline_m <= limits::kMaxBaselineM))
+            throw InvalidArgument("implausible stereo baseline " + number_text(c.baseline_m) + " m (limits: " +
+                                  number_text(limits::kMinBaselineM) + " to " + number_text(limits::kMaxBaselineM) +
+                                  " m)");
         c.width_px = width_px;
         c.height_px = height_px;
         return c;

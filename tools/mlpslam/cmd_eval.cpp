@@ -4,8 +4,10 @@
 #include "mlpslam/cli.hpp"
 
 #include <mlpslam/error.hpp>
+#include <mlpslam/limits.hpp>
 #include <mlpslam/trajectory.hpp>
 
+#include <cmath>
 #include <map>
 #include <memory>
 #include <ostream>
@@ -53,7 +55,16 @@ void run_eval(Context& context, const EvalOptions& o) {
     options.alignment = o.align == "sim3" ? TrajectoryAlignment::Sim3
                         : o.align == "none" ? TrajectoryAlignment::None
                                             : TrajectoryAlignment::SE3;
+    if (options.rpe_step >= gt.size())
+        throw DataError(o.est, 0, "--rpe-step " + std::to_string(options.rpe_step) + ": no pair of poses is that many frames apart (" +
+                                      std::to_string(gt.size()) + " poses compared)");
     const TrajectoryEvaluation r = evaluate_trajectory(gt, est, options);
+    const bool finite = std::isfinite(r.ate_rmse_m) && std::isfinite(r.rpe.translation_rmse_m) &&
+                        std::isfinite(r.rpe.rotation_rmse_deg) && std::isfinite(r.alignment.scale) &&
+                        (!r.kitti || (std::isfinite(r.kitti->translation_pct) && std::isfinite(r.kitti->rotation_deg_per_100m)));
+    if (!finite)
+        throw DataError(o.est, 0, "the errors against " + o.gt + " are not finite numbers (ATE " +
+                                      detail::number_text(r.ate_rmse_m) + " m): poses too large or degenerate to compare");
     if (o.json) {
         nlohmann::json j{{"gt", o.gt},
                          {"est", o.est},
@@ -103,11 +114,11 @@ const Register eval_command{"eval", [](CLI::App& app, Context& context) {
         ->check(CLI::IsMember({"se3", "sim3", "none"}))
         ->capture_default_str();
     eval->add_option("--rpe-step", options->rpe_step, "Frame step of the relative pose error")
-        ->check(CLI::PositiveNumber)
+        ->check(CLI::Range(std::size_t{1}, limits::kMaxFrames))
         ->capture_default_str();
     eval->add_option("--max-time-difference", options->max_time_difference_s,
                      "TUM: largest timestamp difference of an associated pair, seconds")
-        ->check(CLI::PositiveNumber)
+        ->check(finite_positive())
         ->capture_default_str();
     eval->add_flag("--json", options->json, "Print one JSON object");
     eval->callback([&context, options] { run_eval(context, *options); });

@@ -91,11 +91,15 @@ inline constexpr std::array<std::string_view, 5> kLabelExtraColumns{"track", "ob
 /// favour static points), each correspondence is labelled by label_correspondence, and e_I, e_D,
 /// e_Re are computed with ErrorFeatureGenerator from the ground-truth T_{t<-t-K} on the left
 /// images. Rows are in (t, match) order. `progress(done, total)` is called after each frame.
-/// @throws InvalidArgument for gap < 1 or a bad margin; DataError from the image readers.
+/// @throws InvalidArgument for gap < 1, a gap not shorter than the drive, or a bad margin;
+/// DataError from the image readers.
 [[nodiscard]] inline LabelledDrive build_labelled_dataset(const RawDrive& drive, const DriveObjects& objects,
                                                           const LabelBuildConfig& config,
                                                           const std::function<void(std::size_t, std::size_t)>& progress = {}) {
     if (config.gap < 1) throw InvalidArgument("label: the frame gap must be >= 1, got " + std::to_string(config.gap));
+    if (static_cast<std::size_t>(config.gap) >= drive.size())
+        throw InvalidArgument("label: the frame gap " + std::to_string(config.gap) + " is not shorter than the drive " +
+                              drive.drive + " (" + std::to_string(drive.size()) + " frames): no frame pair exists");
     config.margin.validate();
     if (objects.by_frame.size() != drive.size())
         throw InvalidArgument("label: the objects were built for another drive (frame counts differ)");

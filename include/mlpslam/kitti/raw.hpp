@@ -9,6 +9,7 @@
 #include <mlpslam/geometry.hpp>
 #include <mlpslam/kitti/odometry.hpp>
 #include <mlpslam/kitti/text.hpp>
+#include <mlpslam/limits.hpp>
 
 #include <Eigen/Geometry>
 
@@ -16,6 +17,8 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <istream>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -37,35 +40,52 @@ struct RawCalibration {
     [[nodiscard]] RigidMotion rect_from_imu() const { return rect_from_velo() * velo_from_imu; }
 };
 
-/// Reads the three calibration files in `date_dir`.
-/// @throws DataError naming the missing or malformed file and line.
-[[nodiscard]] inline RawCalibration read_raw_calibration(const std::filesystem::path& date_dir) {
+/// Builds the calibration from the three parsed files (calib_cam_to_cam, calib_velo_to_cam,
+/// calib_imu_to_velo).
+/// @throws DataError naming the file and line of a missing or malformed entry, an S_rect_00
+/// outside the image limits, a matrix that is not a rotation, a translation beyond
+/// limits::kMaxCoordinateM, or an implausible camera (StereoCamera::from_projection_matrices).
+[[nodiscard]] inline RawCalibration raw_calibration_from(const KeyValueFile& cam, const KeyValueFile& velo_to_cam,
+                                                         const KeyValueFile& imu_to_velo) {
     RawCalibration c;
-    const auto cam_path = date_dir / "calib_cam_to_cam.txt";
-    const KeyValueFile cam = read_key_value_file(cam_path);
     c.p_rect_00 = cam.matrix<3, 4>("P_rect_00");
     c.p_rect_01 = cam.matrix<3, 4>("P_rect_01");
     c.r_rect_00 = cam.matrix<3, 3>("R_rect_00");
     const auto& size = cam.values("S_rect_00", 2);
-    if (!(size[0] >= 1 && size[1] >= 1 && size[0] < 1e5 && size[1] < 1e5))
-        throw DataError(cam_path.string(), cam.entries.at("S_rect_00").line, "S_rect_00 is not an image size");
+    if (!(size[0] >= limits::kMinImageSidePx && size[1] >= limits::kMinImageSidePx && size[0] <= limits::kMaxImageSidePx &&
+          size[1] <= limits::kMaxImageSidePx && size[0] == std::floor(size[0]) && size[1] == std::floor(size[1])))
+        throw DataError(cam.path, cam.entries.at("S_rect_00").line,
+                        "S_rect_00 " + mlpslam::detail::number_text(size[0]) + " x " + mlpslam::detail::number_text(size[1]) +
+                            " is not an image size of " + std::to_string(limits::kMinImageSidePx) + " to " +
+                            std::to_string(limits::kMaxImageSidePx) + " px a side");
     if (!RigidMotion{c.r_rect_00, Eigen::Vector3d::Zero()}.is_valid(1e-4))
-        throw DataError(cam_path.string(), cam.entries.at("R_rect_00").line, "R_rect_00 is not a rotation");
+        throw DataError(cam.path, cam.entries.at("R_rect_00").line, "R_rect_00 is not a rotation");
     try {
         c.camera = StereoCamera::from_projection_matrices(c.p_rect_00, c.p_rect_01, static_cast<int>(size[0]),
                                                           static_cast<int>(size[1]));
     } catch (const InvalidArgument& e) {
-        throw DataError(cam_path.string(), cam.entries.at("P_rect_01").line, e.what());
+        throw DataError(cam.path, cam.entries.at("P_rect_01").line, e.what());
     }
-    auto rigid = [](const std::filesystem::path& path) {
-        const KeyValueFile f = read_key_value_file(path);
+    auto rigid = [](const KeyValueFile& f) {
         RigidMotion m{f.matrix<3, 3>("R"), f.matrix<3, 1>("T")};
-        if (!m.is_valid(1e-4)) throw DataError(path.string(), f.entries.at("R").line, "R is not a rotation");
+        if (!m.is_valid(1e-4)) throw DataError(f.path, f.entries.at("R").line, "R is not a rotation");
+        if (!(m.translation.cwiseAbs().maxCoeff() <= limits::kMaxCoordinateM))
+            throw DataError(f.path, f.entries.at("T").line,
+                            "T is beyond limits::kMaxCoordinateM = " + mlpslam::detail::number_text(limits::kMaxCoordinateM) + " m");
         return m;
     };
-    c.cam0_from_velo = rigid(date_dir / "calib_velo_to_cam.txt");
-    c.velo_from_imu = rigid(date_dir / "calib_imu_to_velo.txt");
+    c.cam0_from_velo = rigid(velo_to_cam);
+    c.velo_from_imu = rigid(imu_to_velo);
     return c;
+}
+
+/// Reads the three calibration files in `date_dir` (see raw_calibration_from).
+/// @throws DataError naming the missing or malformed file and line.
+[[nodiscard]] inline RawCalibration read_raw_calibration(const std::filesystem::path& date_dir) {
+    const KeyValueFile cam = read_key_value_file(date_dir / "calib_cam_to_cam.txt");
+    const KeyValueFile velo = read_key_value_file(date_dir / "calib_velo_to_cam.txt");
+    const KeyValueFile imu = read_key_value_file(date_dir / "calib_imu_to_velo.txt");
+    return raw_calibration_from(cam, velo, imu);
 }
 
 /// One OXTS packet (oxts/dataformat.txt): the 30 values, with the six the poses use named.
@@ -80,16 +100,37 @@ struct OxtsPacket {
     [[nodiscard]] double forward_speed_mps() const noexcept { return values[8]; }
 };
 
-/// Reads one oxts/data/NNNNNNNNNN.txt file (one line of 30 numbers).
-/// @throws DataError naming the file and line when it is missing or does not hold 30 numbers.
-[[nodiscard]] inline OxtsPacket read_oxts_packet(const std::filesystem::path& path) {
-    const auto rows = read_number_rows(path, 30, "OXTS packet");
-    if (rows.size() != 1) throw DataError(path.string(), 0, "expected one line of 30 numbers, got " + std::to_string(rows.size()) + " lines");
+/// Parses one OXTS packet (one line of 30 numbers); `name` is used in messages.
+/// @throws DataError naming `name` and the line when it does not hold one line of 30 numbers, or
+/// latitude, longitude, altitude or an angle lies outside its range (|lat| < 90 deg, |lon| <= 180
+/// deg, altitude and |roll|, |pitch|, |yaw| within limits.hpp).
+[[nodiscard]] inline OxtsPacket parse_oxts_packet(std::istream& in, const std::string& name) {
+    std::vector<std::size_t> lines;
+    const auto rows = parse_number_rows(in, name, 30, &lines);
+    if (rows.size() != 1)
+        throw DataError(name, rows.size() > 1 ? lines[1] : 0,
+                        "expected one line of 30 numbers, got " + std::to_string(rows.size()) + " lines");
     OxtsPacket p;
     std::copy(rows[0].begin(), rows[0].end(), p.values.begin());
+    using mlpslam::detail::number_text;
     if (!(std::abs(p.lat_deg()) < 90.0) || !(std::abs(p.lon_deg()) <= 180.0))  // the Mercator y diverges at the poles
-        throw DataError(path.string(), 1, "latitude or longitude out of range");
+        throw DataError(name, lines[0], "latitude " + number_text(p.lat_deg()) + " or longitude " +
+                                            number_text(p.lon_deg()) + " deg out of range");
+    if (!(p.alt_m() >= limits::kMinAltitudeM && p.alt_m() <= limits::kMaxAltitudeM))
+        throw DataError(name, lines[0], 3, "altitude " + number_text(p.alt_m()) + " m outside " +
+                                               number_text(limits::kMinAltitudeM) + " to " +
+                                               number_text(limits::kMaxAltitudeM) + " m (limits.hpp)");
+    for (std::size_t k = 3; k < 6; ++k)
+        if (!(std::abs(p.values[k]) <= limits::kMaxOxtsAngleRad))
+            throw DataError(name, lines[0], k + 1, std::string(k == 3 ? "roll" : k == 4 ? "pitch" : "yaw") + " " +
+                                                      number_text(p.values[k]) + " rad is beyond 2 pi");
     return p;
+}
+
+/// Reads one oxts/data/NNNNNNNNNN.txt file (see parse_oxts_packet).
+[[nodiscard]] inline OxtsPacket read_oxts_packet(const std::filesystem::path& path) {
+    std::ifstream in = open_text_file(path, "OXTS packet");
+    return parse_oxts_packet(in, path.string());
 }
 
 /// Earth radius of KITTI's OXTS conversion (metres).
@@ -128,10 +169,12 @@ struct RawDrive {
     /// The rectified stereo camera.
     [[nodiscard]] const StereoCamera& camera() const noexcept { return calibration.camera; }
     /// Reads stereo pair `frame`.
-    /// @throws DataError naming an image that is missing or undecodable.
+    /// @throws DataError naming an image that is missing, undecodable, or of another size than
+    /// the calibration's S_rect_00.
     [[nodiscard]] StereoImages load_images(std::size_t frame) const {
         if (frame >= size()) throw InvalidArgument("RawDrive::load_images: frame " + std::to_string(frame) + " out of range");
-        return detail::read_pair(left_images[frame], right_images[frame]);
+        return detail::read_pair(left_images[frame], right_images[frame], calibration.camera.width_px,
+                                 calibration.camera.height_px);
     }
     /// Ground-truth T_{to<-from} between the rectified left cameras of two frames.
     [[nodiscard]] RigidMotion relative_motion(std::size_t from, std::size_t to) const {
@@ -152,7 +195,12 @@ inline std::vector<std::filesystem::path> sorted_files(const std::filesystem::pa
     if (!std::filesystem::is_directory(dir, ec)) throw DataError(dir.string(), 0, "missing folder");
     std::vector<std::filesystem::path> files;
     for (const auto& e : std::filesystem::directory_iterator(dir))
-        if (e.is_regular_file() && e.path().extension() == ext) files.push_back(e.path());
+        if (e.is_regular_file() && e.path().extension() == ext) {
+            if (files.size() >= limits::kMaxFrames)
+                throw DataError(dir.string(), 0, "holds more than " + std::to_string(limits::kMaxFrames) + " " +
+                                                     std::string(ext) + " files (limits::kMaxFrames)");
+            files.push_back(e.path());
+        }
     std::sort(files.begin(), files.end());
     if (files.empty()) throw DataError(dir.string(), 0, "holds no " + std::string(ext) + " files");
     return files;

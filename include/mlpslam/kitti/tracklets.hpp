@@ -8,6 +8,7 @@
 #include <mlpslam/error.hpp>
 #include <mlpslam/geometry.hpp>
 #include <mlpslam/kitti/raw.hpp>
+#include <mlpslam/limits.hpp>
 #include <mlpslam/types.hpp>
 
 #include <Eigen/Geometry>
@@ -18,8 +19,11 @@
 #include <span>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace mlpslam::kitti {
@@ -76,16 +80,15 @@ inline int int_of(const pugi::xml_node& node, const char* name, const std::strin
 }
 }  // namespace detail
 
-/// Reads tracklet_labels.xml. Positions in messages are tracklet and pose indices (XML has no
-/// useful line numbers after pugixml's parse; a parse error gives the byte offset).
-/// @throws DataError naming the file for a missing file, invalid XML, a missing element, a
-/// non-number, a non-positive size, an unknown class, or a count that disagrees with the items.
-[[nodiscard]] inline std::vector<Tracklet> read_tracklets(const std::filesystem::path& path) {
-    const std::string file = path.string();
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) throw DataError(file, 0, "missing tracklet file (no such file)");
+/// Parses the text of tracklet_labels.xml; `file` is used in messages. Positions in messages are
+/// tracklet and pose indices (XML has no useful line numbers after pugixml's parse; a parse error
+/// gives the byte offset).
+/// @throws DataError naming the file for invalid XML, a missing element, a non-number, a box size
+/// that is not positive or beyond limits::kMaxCoordinateM, a position beyond it, a first frame or
+/// pose count beyond limits::kMaxFrames, an unknown class, or a count that disagrees with the items.
+[[nodiscard]] inline std::vector<Tracklet> parse_tracklets(std::string_view xml, const std::string& file) {
     pugi::xml_document doc;
-    const pugi::xml_parse_result res = doc.load_file(path.c_str());
+    const pugi::xml_parse_result res = doc.load_buffer(xml.data(), xml.size());
     if (!res)
         throw DataError(file, 0, std::string("invalid XML at byte ") + std::to_string(res.offset) + ": " + res.description());
     const pugi::xml_node tracklets = doc.child("boost_serialization").child("tracklets");
@@ -104,15 +107,23 @@ inline int int_of(const pugi::xml_node& node, const char* name, const std::strin
         t.length_m = detail::number_of(item, "l", file, where);
         if (!(t.height_m > 0 && t.width_m > 0 && t.length_m > 0))
             throw DataError(file, 0, where + ": box size h, w, l must be positive");
+        if (!(std::max({t.height_m, t.width_m, t.length_m}) <= limits::kMaxCoordinateM))
+            throw DataError(file, 0, where + ": box size beyond limits::kMaxCoordinateM");
         t.first_frame = detail::int_of(item, "first_frame", file, where);
         if (t.first_frame < 0) throw DataError(file, 0, where + ": negative first_frame");
+        if (static_cast<std::size_t>(t.first_frame) >= limits::kMaxFrames)
+            throw DataError(file, 0, where + ": first_frame beyond limits::kMaxFrames");
         const pugi::xml_node poses = detail::child_of(item, "poses", file, where);
         const int pose_count = detail::int_of(poses, "count", file, where + " poses");
         for (const pugi::xml_node p : poses.children("item")) {
             const std::string pw = where + " pose " + std::to_string(t.poses.size());
             TrackletPose tp;
+            if (t.poses.size() + static_cast<std::size_t>(t.first_frame) >= limits::kMaxFrames)
+                throw DataError(file, 0, pw + ": the track reaches beyond limits::kMaxFrames frames");
             tp.translation_m = {detail::number_of(p, "tx", file, pw), detail::number_of(p, "ty", file, pw),
                                 detail::number_of(p, "tz", file, pw)};
+            if (!(tp.translation_m.cwiseAbs().maxCoeff() <= limits::kMaxCoordinateM))
+                throw DataError(file, 0, pw + ": position beyond limits::kMaxCoordinateM");
             tp.rotation_rad = {detail::number_of(p, "rx", file, pw), detail::number_of(p, "ry", file, pw),
                                detail::number_of(p, "rz", file, pw)};
             tp.state = detail::int_of(p, "state", file, pw);
@@ -128,6 +139,19 @@ inline int int_of(const pugi::xml_node& node, const char* name, const std::strin
     if (static_cast<int>(out.size()) != count)
         throw DataError(file, 0, "<count> says " + std::to_string(count) + " tracklets, found " + std::to_string(out.size()));
     return out;
+}
+
+/// Reads tracklet_labels.xml (see parse_tracklets).
+/// @throws DataError naming the file for a missing or unreadable file, and as parse_tracklets.
+[[nodiscard]] inline std::vector<Tracklet> read_tracklets(const std::filesystem::path& path) {
+    const std::string file = path.string();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) throw DataError(file, 0, "missing tracklet file (no such file)");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw DataError(file, 0, "cannot open tracklet file for reading");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad()) throw DataError(file, 0, "read error");
+    return parse_tracklets(text, file);
 }
 
 /// One track's box in one frame, in the rectified left camera of that frame.

@@ -12,6 +12,7 @@
 #include <mlpslam/camera.hpp>
 #include <mlpslam/concepts.hpp>
 #include <mlpslam/error.hpp>
+#include <mlpslam/limits.hpp>
 #include <mlpslam/geometry.hpp>
 #include <mlpslam/image.hpp>
 #include <mlpslam/opencv/image.hpp>
@@ -301,12 +302,19 @@ public:
 
     /// Extracts ORB features from both rectified images (8-bit grey or BGR, same size) and matches
     /// left to right. Returns the left keypoints with their stereo depth.
-    /// @throws InvalidArgument for empty images, different sizes or an unsupported type.
+    /// @throws InvalidArgument for empty images, different sizes, a side outside
+    /// limits::kMinImageSidePx..kMaxImageSidePx, or an unsupported type.
     StereoFrame process(const cv::Mat& left, const cv::Mat& right) {
         using clock = std::chrono::steady_clock;
         if (left.empty() || right.empty()) throw InvalidArgument("StereoOrbFrontend::process: empty image");
         if (left.size() != right.size())
             throw InvalidArgument("StereoOrbFrontend::process: left and right images differ in size");
+        if (left.cols < limits::kMinImageSidePx || left.rows < limits::kMinImageSidePx ||
+            left.cols > limits::kMaxImageSidePx || left.rows > limits::kMaxImageSidePx)
+            throw InvalidArgument("StereoOrbFrontend::process: image is " + std::to_string(left.cols) + "x" +
+                                  std::to_string(left.rows) + " px; each side must be " +
+                                  std::to_string(limits::kMinImageSidePx) + " to " +
+                                  std::to_string(limits::kMaxImageSidePx) + " px (limits::kMinImageSidePx, kMaxImageSidePx)");
         const auto t0 = clock::now();
         StereoFrame frame;
         extract(to_gray(left, gray_left_), left_pyramid_, frame.keypoints, frame.descriptors);
