@@ -1,5 +1,6 @@
 #include "mlpslam/cli.hpp"
 
+#include <mlpslam/atomic_file.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/version.hpp>
 
@@ -52,7 +53,19 @@ CLI::Validator finite_non_negative() {
     return number_check("NON-NEGATIVE", [](double v) { return v >= 0; }, "a finite number >= 0");
 }
 
-void print_json(Context& context, const nlohmann::json& j) { context.out << j.dump() << '\n'; }
+std::string json_text(const nlohmann::json& j, int indent) {
+    return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+void print_json(Context& context, const nlohmann::json& j) { context.out << json_text(j) << '\n'; }
+
+void check_output(const std::string& path, const std::string& option) {
+    try {
+        check_output_path(path);
+    } catch (const DataError& e) {
+        throw DataError(e.file(), 0, option + ": " + std::string(e.what()).substr(e.file().size() + 2));
+    }
+}
 
 int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& err, bool interactive) {
     Context context{out, err, false, interactive};

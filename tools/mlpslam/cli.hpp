@@ -45,8 +45,18 @@ int run(const std::vector<std::string>& args, std::ostream& out, std::ostream& e
 [[nodiscard]] CLI::Validator finite_positive();
 [[nodiscard]] CLI::Validator finite_non_negative();
 
-/// Writes `j` as one line of JSON on the context's output.
+/// Writes `j` as one line of JSON on the context's output (through json_text).
 void print_json(Context& context, const nlohmann::json& j);
+
+/// `j` as JSON text (`indent` as nlohmann's dump); bytes that are not UTF-8 (in a file name, a
+/// CSV header, a model's provenance) become U+FFFD instead of an exception. Every JSON the
+/// commands print or write goes through it.
+[[nodiscard]] std::string json_text(const nlohmann::json& j, int indent = -1);
+
+/// Checks, before any work, that the file of output option `option` ("--out") can be written
+/// (mlpslam::check_output_path).
+/// @throws DataError naming the file and the option otherwise.
+void check_output(const std::string& path, const std::string& option);
 
 /// Progress meter on stderr, silent unless context.show_progress(): "label: done/total, ETA".
 class Progress {

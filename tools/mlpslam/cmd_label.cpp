@@ -5,6 +5,7 @@
 #include "mlpslam/cli.hpp"
 
 #include <mlpslam/kitti/labeller.hpp>
+#include <mlpslam/limits.hpp>
 
 #include <iomanip>
 #include <memory>
@@ -74,7 +75,12 @@ nlohmann::json summary_json(const kitti::LabelSummary& s, const LabelOptions& o)
 }
 
 void run_label(Context& context, const LabelOptions& o) {
+    check_output(o.out, "--out");
     const kitti::RawDrive drive = kitti::load_raw_drive(o.kitti_raw, o.drive);
+    if (static_cast<std::size_t>(o.gap) >= drive.size())
+        throw DataError(drive.drive_dir.string(), 0,
+                        "--gap " + std::to_string(o.gap) + " is not shorter than the drive (" + std::to_string(drive.size()) +
+                            " frames): no frame pair exists");
     const kitti::DriveObjects objects = kitti::load_drive_objects(drive, o.moving_speed_mps);
     kitti::LabelBuildConfig config;
     config.gap = o.gap;
@@ -123,20 +129,24 @@ const Register label_command{"label", [](CLI::App& app, Context& context) {
     cmd->add_option("--kitti-raw", o->kitti_raw, "KITTI raw date folder (holds calib_*.txt and the drive)")->required();
     cmd->add_option("--drive", o->drive, "Drive folder name or number (2011_09_26_drive_0001_sync or 0001)")->required();
     cmd->add_option("--out", o->out, "Output CSV")->required();
-    cmd->add_option("--gap", o->gap, "Frame gap K: pairs (t-K, t)")->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--features", o->features, "ORB features per image")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--gap", o->gap, "Frame gap K: pairs (t-K, t)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, static_cast<int>(limits::kMaxFrames)));
+    cmd->add_option("--features", o->features, "ORB features per image")
+        ->capture_default_str()
+        ->check(CLI::Range(1, static_cast<int>(limits::kMaxPointsPerFrame)));
     cmd->add_option("--moving-speed", o->moving_speed_mps, "A track moves when its median world speed exceeds this (m/s)")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(finite_non_negative());
     cmd->add_option("--sigma-disparity", o->sigma_disparity_px, "Disparity noise sigma_d of the depth margin (px)")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(finite_non_negative());
     cmd->add_option("--margin-sigmas", o->sigma_count, "k: depth margin = max(m0, k z^2/bf sigma_d)")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(finite_non_negative());
     cmd->add_option("--min-margin", o->min_margin_m, "m0: margin on every box face (m)")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(finite_non_negative());
     cmd->add_flag("--json", o->json, "Print the counts as one JSON object");
     cmd->callback([&context, o] { run_label(context, *o); });
 }};
