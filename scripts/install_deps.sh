@@ -14,6 +14,9 @@ packages=(
 if [[ "${MLPSLAM_WITH_PYTHON_REFERENCES:-0}" == 1 ]]; then
   packages+=(python3-torch python3-sklearn)      # scripts/export_torch.py, scripts/compare_*.py
 fi
+if [[ "${MLPSLAM_WITH_FUZZ:-0}" == 1 ]]; then
+  packages+=(clang-16 libfuzzer-16-dev)          # scripts/fuzz.sh only, not the normal build
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

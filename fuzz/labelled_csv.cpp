@@ -1,0 +1,43 @@
+// Labelled CSV: parse; whatever parses is written and read back to the same rows, columns and
+// extras (bit for bit), and writing that again gives the same text. The writer may refuse (a
+// line that grows past the cap when numbers are spelt out), but only before writing anything.
+#include "fuzz_common.hpp"
+
+#include <mlpslam/dataset.hpp>
+
+#include <cstring>
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    using namespace mlpslam;
+    std::istringstream in(mlpslam_fuzz::as_text(data, size));
+    LabelledDataset ds;
+    try {
+        ds = parse_labelled_csv(in, "fuzz.csv");
+    } catch (const DataError&) {
+        return 0;
+    }
+    std::ostringstream first;
+    try {
+        write_labelled_csv(first, ds);
+    } catch (const InvalidArgument&) {
+        mlpslam_fuzz::require(first.str().empty(), "the writer refused after writing");
+        return 0;
+    }
+    std::istringstream back_in(first.str());
+    LabelledDataset back;
+    try {
+        back = parse_labelled_csv(back_in, "written.csv");
+    } catch (const DataError& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        mlpslam_fuzz::require(false, "the reader refused what the writer wrote");
+    }
+    mlpslam_fuzz::require(back.size() == ds.size(), "row count changed");
+    mlpslam_fuzz::require(back.extra_columns == ds.extra_columns, "extra columns changed");
+    mlpslam_fuzz::require(back.extra_values == ds.extra_values, "extra values changed");
+    for (std::size_t r = 0; r < ds.size(); ++r)
+        mlpslam_fuzz::require(std::memcmp(&back.rows[r], &ds.rows[r], sizeof(LabelledPoint)) == 0, "a row changed");
+    std::ostringstream second;
+    write_labelled_csv(second, back);
+    mlpslam_fuzz::require(second.str() == first.str(), "write-read-write is not stable");
+    return 0;
+}
