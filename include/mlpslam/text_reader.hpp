@@ -159,14 +159,17 @@ enum class FloatParse {
     OutOfRange,   ///< a finite number beyond the float range (|v| > 3.4e38)
 };
 
-/// Parses a whole token as a finite float.
+/// Parses a whole token as a finite float: correctly rounded, so every float's shortest text
+/// (3.4028235e+38 for the largest) reads back to it; what rounds beyond the largest float is
+/// OutOfRange, magnitudes below the smallest subnormal become 0.
 [[nodiscard]] inline FloatParse parse_finite_float(std::string_view s, float& v) noexcept {
     double d = 0;
     if (!parse_finite(s, d)) return FloatParse::NotANumber;
-    if (std::abs(d) > static_cast<double>(std::numeric_limits<float>::max())) return FloatParse::OutOfRange;
     if (s.front() == '+') s.remove_prefix(1);
     const auto res = std::from_chars(s.data(), s.data() + s.size(), v);  // direct: no double rounding
-    if (res.ec != std::errc{} || res.ptr != s.data() + s.size() || !std::isfinite(v)) v = static_cast<float>(d);
+    if (res.ec == std::errc{} && res.ptr == s.data() + s.size() && std::isfinite(v)) return FloatParse::Ok;
+    if (std::abs(d) >= 1.0) return FloatParse::OutOfRange;  // overflow
+    v = static_cast<float>(d);                              // underflow: 0 or subnormal
     return FloatParse::Ok;
 }
 
