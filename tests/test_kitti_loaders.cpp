@@ -77,7 +77,8 @@ TEST_CASE("odometry layout loads a fixture: camera, times, poses, images") {
     for (int i = 0; i < 3; ++i)
         for (const char* cam : {"image_0", "image_1"}) {
             fs::create_directories(seq / cam);
-            cv::Mat img(20, 30, CV_8UC1, cv::Scalar(10 * i + (cam[6] == '1' ? 5 : 0)));
+            // 80x64: the image readers accept sides of limits::kMinImageSidePx = 64 px and more
+            cv::Mat img(64, 80, CV_8UC1, cv::Scalar(10 * i + (cam[6] == '1' ? 5 : 0)));
             char name[16];
             std::snprintf(name, sizeof name, "%06d.png", i);
             REQUIRE(cv::imwrite((seq / cam / name).string(), img));
@@ -95,8 +96,8 @@ TEST_CASE("odometry layout loads a fixture: camera, times, poses, images") {
     CHECK(s.camera.fx == Approx(700));
     CHECK(s.camera.cx == Approx(15));
     CHECK(s.camera.baseline_m == Approx(0.54));
-    CHECK(s.camera.width_px == 30);
-    CHECK(s.camera.height_px == 20);
+    CHECK(s.camera.width_px == 80);
+    CHECK(s.camera.height_px == 64);
     CHECK(s.times_s[2] == Approx(0.207234));
     CHECK(s.poses[2].translation.z() == Approx(2.0));
     const auto rel = s.relative_motion(0, 2);  // camera 0 point seen from camera 2: z decreases by 2
