@@ -8,6 +8,7 @@
 
 #include <mlpslam/kitti/labeller.hpp>
 #include <mlpslam/kitti/sim_labeller.hpp>
+#include <mlpslam/limits.hpp>
 
 #include <iomanip>
 #include <memory>
@@ -84,6 +85,7 @@ void run_label(Context& context, const LabelOptions& o) {
     if (raw == odom || (raw && (o.kitti_raw.empty() || o.drive.empty())) || (odom && (o.kitti_odom.empty() || o.seq.empty())))
         throw InvalidArgument("label: give either --kitti-raw DATE_DIR --drive DRIVE (a KITTI raw drive) or --kitti-odom ROOT "
                               "--seq NN (a simulated sequence)");
+    check_output(o.out, "--out");
     kitti::LabelBuildConfig config;
     config.gap = o.gap;
     config.frontend.features = o.features;
@@ -145,21 +147,25 @@ const Register label_command{"label", [](CLI::App& app, Context& context) {
     cmd->add_option("--kitti-odom", o->kitti_odom, "Root of a simulated sequence in the odometry layout (mlpslam simulate --out)");
     cmd->add_option("--seq", o->seq, "Sequence name under ROOT/sequences/ (with labels.txt and object_id/)");
     cmd->add_option("--out", o->out, "Output CSV")->required();
-    cmd->add_option("--gap", o->gap, "Frame gap K: pairs (t-K, t)")->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->add_option("--features", o->features, "ORB features per image")->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--gap", o->gap, "Frame gap K: pairs (t-K, t)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, static_cast<int>(limits::kMaxFrames)));
+    cmd->add_option("--features", o->features, "ORB features per image")
+        ->capture_default_str()
+        ->check(CLI::Range(1, static_cast<int>(limits::kMaxPointsPerFrame)));
     cmd->add_option("--moving-speed", o->moving_speed_mps,
                     "KITTI raw: a track moves when its median world speed exceeds this (m/s); simulated: the labels' moving flags")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(finite_non_negative());
     cmd->add_option("--sigma-disparity", o->sigma_disparity_px, "Disparity noise sigma_d of the depth margin (px)")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(finite_non_negative());
     cmd->add_option("--margin-sigmas", o->sigma_count, "k: depth margin = max(m0, k z^2/bf sigma_d)")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(finite_non_negative());
     cmd->add_option("--min-margin", o->min_margin_m, "m0: margin on every box face (m)")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(finite_non_negative());
     cmd->add_flag("--json", o->json, "Print the counts as one JSON object");
     cmd->callback([&context, o] { run_label(context, *o); });
 }};

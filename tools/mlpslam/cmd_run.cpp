@@ -29,14 +29,6 @@
 namespace mlpslam::cli {
 namespace {
 
-/// Refuses an output path whose folder does not exist, before any work.
-void check_output_path(const std::string& path, const char* option) {
-    const std::filesystem::path p(path);
-    const auto dir = p.parent_path().empty() ? std::filesystem::path(".") : p.parent_path();
-    std::error_code ec;
-    if (!std::filesystem::is_directory(dir, ec))
-        throw InvalidArgument(std::string(option) + " " + path + ": the folder " + dir.string() + " does not exist");
-}
 
 struct RunCommandOptions {
     std::string kitti_raw, drive, kitti_odom, seq;
@@ -166,8 +158,8 @@ void run_command(Context& context, const RunCommandOptions& o) {
     if (!mode) throw InvalidArgument("unknown --mode '" + o.mode + "' (none, oracle, boxdrop, boxes, mlp, full, epipolar, pointslot, cfp)");
     if (!rule.empty() && o.fit_on.empty())
         throw InvalidArgument("mode '" + o.mode + "' needs --fit-on CSV (a labelled CSV whose training split fits the rule)");
-    check_output_path(o.out, "--out");
-    if (!o.figure_out.empty()) check_output_path(o.figure_out, "--figure-out");
+    check_output(o.out, "--out");
+    if (!o.figure_out.empty()) check_output(o.figure_out, "--figure-out");
     kitti::StereoSequence sequence =
         raw ? kitti::raw_sequence(o.kitti_raw, o.drive, true) : kitti::odometry_sequence(o.kitti_odom, o.seq, o.boxes);
     if (o.first > 0 || o.frames > 0) sequence.restrict_frames(o.first, o.frames);

@@ -43,20 +43,6 @@ struct TrainOptions {
     bool json = false;
 };
 
-/// Refuses an output path whose folder is missing or not writable, or that is a folder.
-void check_output_path(const std::string& path, const char* option) {
-    namespace fs = std::filesystem;
-    const fs::path p(path);
-    const fs::path parent = p.has_parent_path() ? p.parent_path() : fs::path(".");
-    std::error_code ec;
-    if (!fs::is_directory(parent, ec))
-        throw DataError(path, 0, std::string(option) + ": folder does not exist: " + parent.string());
-    if (fs::is_directory(p, ec)) throw DataError(path, 0, std::string(option) + ": is a folder, expected a file name");
-#if __has_include(<unistd.h>)
-    if (::access(parent.c_str(), W_OK) != 0)
-        throw DataError(path, 0, std::string(option) + ": folder is not writable: " + parent.string());
-#endif
-}
 
 void train(Context& context, const TrainOptions& o) {
     // every option and output path before any work
@@ -83,8 +69,8 @@ void train(Context& context, const TrainOptions& o) {
     fit.trainer = cfg;
     fit.preset = o.preset;
     const std::string curves = o.curves.empty() ? o.out + ".curves.csv" : o.curves;
-    check_output_path(o.out, "--out");
-    check_output_path(curves, "--curves");
+    check_output(o.out, "--out");
+    check_output(curves, "--curves");
     if (std::filesystem::absolute(o.out) == std::filesystem::absolute(curves))
         throw InvalidArgument("--out and --curves name the same file");
 

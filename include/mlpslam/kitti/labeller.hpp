@@ -95,13 +95,17 @@ using mlpslam::kLabelExtraColumns;
 /// `label(t-K, t, motion, correspondence)`, which returns a GeometricLabel. Rows are in
 /// (t, match) order; `tracks` seeds the per-object counts. `progress(done, total)` is called
 /// after each frame.
-/// @throws InvalidArgument for gap < 1 or a bad margin; whatever the callbacks throw.
+/// @throws InvalidArgument for gap < 1, a gap not shorter than the sequence, or a bad margin;
+/// whatever the callbacks throw.
 template <class LoadImages, class RelativeMotion, class LabelFn>
 [[nodiscard]] LabelledDrive build_labelled_pairs(std::size_t frames, const StereoCamera& camera, const std::string& source,
                                                  const std::vector<ObjectLabelCounts>& tracks, const LabelBuildConfig& config,
                                                  LoadImages&& load_images, RelativeMotion&& relative_motion, LabelFn&& label,
                                                  const std::function<void(std::size_t, std::size_t)>& progress = {}) {
     if (config.gap < 1) throw InvalidArgument("label: the frame gap must be >= 1, got " + std::to_string(config.gap));
+    if (static_cast<std::size_t>(config.gap) >= frames)
+        throw InvalidArgument("label: the frame gap " + std::to_string(config.gap) + " is not shorter than " + source +
+                              " (" + std::to_string(frames) + " frames): no frame pair exists");
     config.margin.validate();
     const auto gap = static_cast<std::size_t>(config.gap);
     const ErrorFeatureGenerator generator(config.errors);
