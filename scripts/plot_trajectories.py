@@ -5,7 +5,8 @@ truth by a rigid (SE(3)) Umeyama fit on the positions, as `mlpslam eval` aligns 
   /usr/bin/python3 scripts/plot_trajectories.py --gt GT.txt --out plot.png NAME=EST.txt [NAME=EST.txt ...]
       [--title TEXT]
 
-The plot shows x (right) against z (forward) of the first camera's frame.
+Left: x (right) against z (forward) of the first camera's frame; right: each estimate's position
+error after the alignment, frame by frame.
 """
 import argparse
 import os
@@ -53,7 +54,7 @@ def main():
     ap.add_argument("estimates", nargs="+", help="NAME=PATH")
     a = ap.parse_args()
     gt = read_kitti(a.gt)[:, :, 3]
-    fig, ax = plt.subplots(figsize=(7, 7))
+    fig, (ax, ax_err) = plt.subplots(1, 2, figsize=(13, 6), gridspec_kw={"width_ratios": [1, 1.4]})
     ax.plot(gt[:, 0], gt[:, 2], "k-", lw=2.5, label="ground truth")
     for item in a.estimates:
         if "=" not in item:
@@ -66,13 +67,18 @@ def main():
         e = est @ r.T + t
         ate = float(np.sqrt(np.mean(np.sum((e - gt) ** 2, axis=1))))
         ax.plot(e[:, 0], e[:, 2], "-", lw=1.3, label="%s (ATE %.3f m)" % (name, ate))
+        ax_err.plot(np.linalg.norm(e - gt, axis=1), "-", lw=1.3, label=name)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8)
+    ax_err.set_xlabel("frame")
+    ax_err.set_ylabel("position error after SE(3) alignment [m]")
+    ax_err.grid(True, alpha=0.3)
+    ax_err.legend(loc="best", fontsize=8)
     if a.title:
-        ax.set_title(a.title)
+        fig.suptitle(a.title)
     fig.tight_layout()
     folder = os.path.dirname(os.path.abspath(a.out))
     fd, tmp = tempfile.mkstemp(suffix=".png", dir=folder)

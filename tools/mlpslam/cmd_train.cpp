@@ -11,6 +11,7 @@
 #include <mlpslam/classifier_inputs.hpp>
 #include <mlpslam/dataset.hpp>
 #include <mlpslam/eval/dataset_batch.hpp>
+#include <mlpslam/eval/filters.hpp>
 #include <mlpslam/metrics.hpp>
 #include <mlpslam/mlp_batch.hpp>
 #include <mlpslam/mlp_io.hpp>
@@ -40,6 +41,8 @@ struct TrainOptions {
     std::optional<std::size_t> epochs;
     std::string context_features;
     std::string curves;
+    bool drop_ambiguous = false;
+    std::optional<double> min_motion_px;
     bool json = false;
 };
 
@@ -79,7 +82,22 @@ void train(Context& context, const TrainOptions& o) {
         throw DataError(o.data, 0, "no column named 'track': --context-features needs each row's box");
     const PointBatch all = make_point_batch(ds);
     const auto labels = ds.labels();
-    const DatasetSplit split = balanced_split(labels, o.seed);
+    // the rows the filters keep (all without filters); the split is drawn among them
+    eval::RowFilter filter;
+    filter.drop_ambiguous = o.drop_ambiguous;
+    filter.min_motion_px = o.min_motion_px;
+    std::vector<std::size_t> kept;
+    if (filter.drop_ambiguous || filter.min_motion_px) {
+        kept = eval::filter_rows(ds, filter);
+    } else {
+        kept.resize(ds.size());
+        for (std::size_t r = 0; r < kept.size(); ++r) kept[r] = r;
+    }
+    std::vector<std::uint8_t> kept_labels(kept.size());
+    for (std::size_t k = 0; k < kept.size(); ++k) kept_labels[k] = labels[kept[k]];
+    DatasetSplit split = balanced_split(kept_labels, o.seed);
+    for (auto* part : {&split.train, &split.validation, &split.test})
+        for (auto& i : *part) i = kept[i];
     if (split.train.empty() || split.validation.empty() || split.test.empty())
         throw DataError(o.data, 0, "too few rows of the smaller class for a 70/20/10 balanced split");
     PointBatchBuilder builder;
@@ -109,7 +127,10 @@ void train(Context& context, const TrainOptions& o) {
 
     MlpModel model = classifier.model();
     std::ostringstream provenance;
-    provenance << o.data << " (" << ds.size() << " rows); balanced split seed " << o.seed << " (train "
+    provenance << o.data << " (" << ds.size() << " rows";
+    if (filter.drop_ambiguous) provenance << ", ambiguous dropped";
+    if (filter.min_motion_px) provenance << ", dynamic rows under " << *filter.min_motion_px << " px dropped";
+    provenance << "); balanced split seed " << o.seed << " (train "
                << split.train.size() << ", validation " << split.validation.size() << ", test " << split.test.size()
                << "); preset " << o.preset << ", scaling " << o.scaling << ", lr " << cfg.learning_rate << ", batch "
                << cfg.batch_size << ", best epoch " << classifier.best_epoch() << " of " << cfg.epochs;
@@ -182,6 +203,10 @@ const Register train_command{"train", [](CLI::App& app, Context& context) {
                     "Train mlp+: these box-context inputs after the errors, e.g. depth_z,depth_robust_z,box_u,box_v "
                     "(needs the CSV's track column)");
     cmd->add_option("--curves", o->curves, "Per-epoch CSV (epoch,lr,train_loss,val_loss,val_accuracy); default MODEL.curves.csv");
+    cmd->add_flag("--drop-ambiguous", o->drop_ambiguous, "Leave out rows whose label is ambiguous (column 'ambiguous')");
+    cmd->add_option("--min-motion-px", o->min_motion_px,
+                    "Leave out dynamic rows whose own motion moves them less than this (column 'motion_px')")
+        ->check(finite_non_negative());
     cmd->add_flag("--json", o->json, "Print one JSON object");
     cmd->callback([&context, o] { train(context, *o); });
 }};

@@ -19,6 +19,7 @@
 #include <mlpslam/geometry.hpp>
 #include <mlpslam/kitti/text.hpp>
 #include <mlpslam/limits.hpp>
+#include <mlpslam/text_reader.hpp>
 #include <mlpslam/types.hpp>
 
 #include <Eigen/Geometry>
@@ -115,16 +116,15 @@ struct TrackingLabels {
 /// @throws DataError naming the file and line for a missing file, a wrong column count, a
 /// non-number, an unknown class, a non-positive size, an invalid box or frames out of order.
 [[nodiscard]] inline TrackingLabels read_tracking_labels(const std::filesystem::path& path) {
-    std::ifstream in = detail::open_text(path, "tracking label file");
+    std::ifstream in = open_text_file(path, "tracking label file");
     TrackingLabels out;
     out.path = path.string();
-    std::string line;
-    std::size_t line_no = 0;
+    LineReader reader(in, out.path);
+    std::string_view line;
     std::vector<std::string_view> tok;
-    while (std::getline(in, line)) {
-        ++line_no;
-        if (line.size() > limits::kMaxLineBytes) throw DataError(out.path, line_no, "line longer than the limit");
-        detail::split_blanks(line, tok);
+    while (reader.next(line)) {
+        const std::size_t line_no = reader.line_number();
+        split_fields(line, "", true, tok);
         if (tok.empty()) continue;
         if (tok.size() != 18 && tok.size() != 20)
             throw DataError(out.path, line_no, "expected 18 or 20 columns (frame track_id type truncated occluded alpha "
@@ -133,7 +133,7 @@ struct TrackingLabels {
         double v[20] = {};
         for (std::size_t i = 0; i < tok.size(); ++i) {
             if (i == 2) continue;
-            if (!detail::parse_double(tok[i], v[i]))
+            if (!parse_finite(tok[i], v[i]))
                 throw DataError(out.path, line_no, "column " + std::to_string(i + 1) + " is not a finite number: '" +
                                                        std::string(tok[i]) + "'");
         }
@@ -167,7 +167,6 @@ struct TrackingLabels {
                                                    std::to_string(out.labels.back().frame) + ": frames must not decrease");
         out.labels.push_back(l);
     }
-    if (in.bad()) throw DataError(out.path, line_no, "read error");
     return out;
 }
 
