@@ -1,0 +1,148 @@
+// FilterPipeline per frame on real frame pairs of the shared KITTI raw drive (frames 40..60,
+// 2000 ORB features, matched by projection with the ground-truth motion, the tracklets as boxes):
+// every mode, with the shipped mlp+ model for `full`. `none` (one pose, every point) is the
+// baseline in the same program: the counter filter_overhead_ms of a mode is its median time per
+// frame minus none's, and ratio_to_none its time over none's.
+//
+//   build/release/bin/bench_pipeline --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
+#include <mlpslam/kitti/sequence.hpp>
+#include <mlpslam/mlp_batch.hpp>
+#include <mlpslam/mlp_io.hpp>
+#include <mlpslam/opencv/image.hpp>
+#include <mlpslam/opencv/stereo_orb_frontend.hpp>
+#include <mlpslam/pipeline.hpp>
+#include <mlpslam/pose.hpp>
+
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace mlpslam;
+
+struct Pair {
+    std::vector<Correspondence> points;
+    std::vector<ObjectBox> boxes;
+    std::vector<std::uint8_t> moving;
+    cv::Mat previous_left, current_left;
+    RigidMotion motion;
+};
+
+struct Frames {
+    StereoCamera camera;
+    std::vector<Pair> pairs;
+    std::string error;
+};
+
+const Frames& frames() {
+    static const Frames f = [] {
+        Frames out;
+        try {
+            const auto date = fs::path(MLPSLAM_SHARED_DATA_DIR) / "kitti_raw" / "2011_09_26";
+            kitti::StereoSequence seq = kitti::raw_sequence(date, "2011_09_26_drive_0001_sync");
+            out.camera = seq.camera;
+            opencv::StereoOrbFrontend frontend(seq.camera);
+            opencv::StereoFrame previous;
+            cv::Mat previous_left;
+            for (std::size_t t = 40; t <= 60; ++t) {
+                const auto images = seq.load_images(t);
+                opencv::StereoFrame current = frontend.process(images.left, images.right);
+                if (t > 40) {
+                    Pair p;
+                    p.motion = seq.ground_truth[t].inverse() * seq.ground_truth[t - 1];
+                    frontend.match(previous, current, &p.motion, p.points);
+                    p.boxes = seq.boxes[t];
+                    p.moving = seq.box_is_moving[t];
+                    p.previous_left = previous_left;
+                    p.current_left = images.left;
+                    out.pairs.push_back(std::move(p));
+                }
+                previous = std::move(current);
+                previous_left = images.left;
+            }
+        } catch (const std::exception& e) {
+            out.error = e.what();
+        }
+        return out;
+    }();
+    return f;
+}
+
+std::map<std::string, double>& medians() {
+    static std::map<std::string, double> m;
+    return m;
+}
+
+template <class Classifier>
+void run_mode(benchmark::State& state, FilterMode mode, Classifier classifier) {
+    const Frames& f = frames();
+    if (!f.error.empty()) {
+        state.SkipWithError(("shared KITTI drive: " + f.error).c_str());
+        return;
+    }
+    PipelineConfig config;
+    config.mode = mode;
+    FilterPipeline pipeline(config, std::move(classifier), RobustPoseSolver{});
+    std::vector<FrameData> data(f.pairs.size());
+    for (std::size_t i = 0; i < f.pairs.size(); ++i) {
+        const Pair& p = f.pairs[i];
+        FrameData& d = data[i];
+        d.camera = f.camera;
+        d.correspondences = p.points;
+        d.boxes = p.boxes;
+        d.box_is_moving = p.moving;
+        d.previous_left = opencv::gray_view(p.previous_left);
+        d.current_left = opencv::gray_view(p.current_left);
+        d.motion_prior = p.motion;
+        pipeline.process(d);  // warm-up
+    }
+    std::vector<double> per_frame;
+    std::size_t points = 0;
+    for (auto _ : state) {
+        for (auto& d : data) {
+            const FrameReport& r = pipeline.process(d);
+            benchmark::DoNotOptimize(r.fine.motion.translation.data());
+            per_frame.push_back(r.timings.total_ms);
+            points += d.correspondences.size();
+        }
+    }
+    const double median = median_in_place(std::span<double>(per_frame));
+    const std::string name(to_string(mode));
+    medians()[name] = median;
+    state.counters["median_ms_per_frame"] = median;
+    state.counters["points_per_frame"] = static_cast<double>(points) / static_cast<double>(per_frame.size());
+    if (mode != FilterMode::None && medians().count("none")) {
+        state.counters["filter_overhead_ms"] = median - medians()["none"];
+        state.counters["ratio_to_none"] = median / medians()["none"];
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(per_frame.size()));
+}
+
+MlpBatchClassifier shipped_model() {
+    return MlpBatchClassifier(load_mlp(fs::path(MLPSLAM_SOURCE_DIR) / "data" / "models" / "mlp_plus_kitti_0001_k1.txt"));
+}
+
+void BM_None(benchmark::State& s) { run_mode(s, FilterMode::None, NoClassifier{}); }
+void BM_Oracle(benchmark::State& s) { run_mode(s, FilterMode::Oracle, NoClassifier{}); }
+void BM_BoxDrop(benchmark::State& s) { run_mode(s, FilterMode::BoxDrop, NoClassifier{}); }
+void BM_Boxes(benchmark::State& s) { run_mode(s, FilterMode::Boxes, NoClassifier{}); }
+void BM_Full(benchmark::State& s) { run_mode(s, FilterMode::Full, shipped_model()); }
+void BM_FullPointSlot(benchmark::State& s) {
+    run_mode(s, FilterMode::Full, PointSlotLike(error_scaling(FeatureScaling::Log1p)));
+}
+
+}  // namespace
+
+BENCHMARK(BM_None)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Oracle)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BoxDrop)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Boxes)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Full)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FullPointSlot)->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();
