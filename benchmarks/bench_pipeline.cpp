@@ -6,6 +6,7 @@
 //
 //   build/release/bin/bench_pipeline --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
+#include <mlpslam/baselines.hpp>
 #include <mlpslam/kitti/sequence.hpp>
 #include <mlpslam/mlp_batch.hpp>
 #include <mlpslam/mlp_io.hpp>
@@ -13,6 +14,7 @@
 #include <mlpslam/opencv/stereo_orb_frontend.hpp>
 #include <mlpslam/pipeline.hpp>
 #include <mlpslam/pose.hpp>
+#include <mlpslam/statistics.hpp>
 
 #include <benchmark/benchmark.h>
 

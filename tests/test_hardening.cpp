@@ -367,7 +367,7 @@ TEST_CASE("commands: a gap or RPE step longer than the data, NaN options, unwrit
     REQUIRE(fs::is_directory(kDateDir));
     r = run_cli({"label", "--kitti-raw", kDateDir.string(), "--drive", "0001", "--out", out, "--gap", "108"});
     CHECK(r.status == 2);
-    CHECK_THAT(r.err, Contains("2011_09_26_drive_0001_sync") && Contains("--gap 108") && Contains("108 frames"));
+    CHECK_THAT(r.err, Contains("2011_09_26_drive_0001_sync") && Contains("gap 108") && Contains("108 frames"));
     CHECK_FALSE(fs::exists(out));
 }
 

@@ -91,6 +91,16 @@ namespace detail {
     return out;
 }
 
+/// trained_on as the file holds it: printable UTF-8 (printable_utf8), leading and trailing blanks
+/// removed, so that reading what was written gives back the same text.
+[[nodiscard]] inline std::string provenance_text(std::string_view text) {
+    std::string t = printable_utf8(text);
+    const std::size_t b = t.find_first_not_of(" \t");
+    if (b == std::string::npos) return {};
+    const std::size_t e = t.find_last_not_of(" \t");
+    return t.substr(b, e - b + 1);
+}
+
 inline void append_mlp_float(std::string& out, float v) {
     char buf[32];
     const auto res = std::to_chars(buf, buf + sizeof buf, v);
@@ -195,7 +205,7 @@ inline void write_mlp(std::ostream& out, const MlpModel& model) {
     for (float v : model.normalizer.mean) s += ' ', detail::append_mlp_float(s, v);
     s += "\nstd";
     for (float v : model.normalizer.stddev) s += ' ', detail::append_mlp_float(s, v);
-    const std::string provenance = detail::printable_utf8(model.trained_on);
+    const std::string provenance = detail::provenance_text(model.trained_on);
     s += "\ntrained_on " + provenance + "\nlayers " + std::to_string(model.layers.size()) + '\n';
     for (const auto& l : model.layers) {
         s += "layer " + std::to_string(l.inputs) + ' ' + std::to_string(l.outputs) + '\n';
@@ -276,8 +286,7 @@ inline void save_mlp(const std::filesystem::path& path, const MlpModel& model) {
     {
         const std::string& line = r.line();
         const std::size_t at = line.find("trained_on") + std::string_view("trained_on").size();
-        std::size_t start = line.find_first_not_of(" \t", at);
-        m.trained_on = start == std::string::npos ? std::string() : detail::printable_utf8(line.substr(start));
+        m.trained_on = detail::provenance_text(std::string_view(line).substr(at));
     }
     r.next("'layers N'");
     r.expect_key("layers", 1);
