@@ -192,7 +192,7 @@ void classify_eval(Context& context, const ClassifyEvalOptions& o) {
                              {"validation", parts.validation.rows},
                              {"test", parts.test.rows}};
             if (!svm_params.is_null()) j["svm"] = svm_params;
-            write_file_atomically(o.split_out, [&](std::ostream& out) { out << j.dump(1) << '\n'; });
+            write_file_atomically(o.split_out, [&](std::ostream& out) { out << json_text(j, 1) << '\n'; });
         }
     }
     progress.finish();
@@ -262,7 +262,7 @@ void classify_eval(Context& context, const ClassifyEvalOptions& o) {
             << paper(e.paper_accuracy) << " | " << paper(e.paper_f1) << " |\n";
     }
     out << "\nFitted parameters" << (with_std ? " (per seed)" : "") << ":\n";
-    for (std::size_t m = 0; m < methods.size(); ++m) out << "- " << methods[m].name << ": " << params[m].dump() << '\n';
+    for (std::size_t m = 0; m < methods.size(); ++m) out << "- " << methods[m].name << ": " << json_text(params[m]) << '\n';
     out << "\nPaper figures: Li and Sun, MLP-SLAM, Table 1 (their 50k-point KITTI set). cfp's time includes "
            "clustering every point of the test part's boxes.\n";
 }
