@@ -1,6 +1,15 @@
 # One Google Benchmark program per bench_*.cpp.
 find_package(benchmark REQUIRED)
 file(GLOB MLPSLAM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+if(NOT MLPSLAM_HAVE_OPENCV)
+  mlpslam_files_needing(MLPSLAM_BENCH_OPENCV BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR} MARKER "^(opencv2/|pugixml)"
+                        KNOWN ${MLPSLAM_OPENCV_HEADER_NAMES} FILES ${MLPSLAM_BENCH_SOURCES})
+  if(MLPSLAM_BENCH_OPENCV)
+    list(REMOVE_ITEM MLPSLAM_BENCH_SOURCES ${MLPSLAM_BENCH_OPENCV})
+    list(TRANSFORM MLPSLAM_BENCH_OPENCV REPLACE ".*/" "")
+    message(STATUS "mlpslam: OpenCV not found: skipping ${MLPSLAM_BENCH_OPENCV}")
+  endif()
+endif()
 foreach(src IN LISTS MLPSLAM_BENCH_SOURCES)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})

@@ -2,7 +2,12 @@
 # Finds OpenCV's core, imgproc, features2d and imgcodecs and defines the imported target
 # mlpslam::opencv_libraries. Uses OpenCVConfig.cmake when there is one; otherwise (Debian's
 # per-module -dev packages ship no CMake config) it finds the headers and libraries directly.
+# -DCMAKE_DISABLE_FIND_PACKAGE_OpenCV=ON turns both ways off (a build without OpenCV).
 function(mlpslam_find_opencv result)
+  if(CMAKE_DISABLE_FIND_PACKAGE_OpenCV)
+    set(${result} OFF PARENT_SCOPE)
+    return()
+  endif()
   if(TARGET mlpslam::opencv_libraries)
     set(${result} ON PARENT_SCOPE)
     return()

@@ -1,21 +1,67 @@
-# One Catch2 executable holds every test_*.cpp; ctest lists each test case.
+# Two Catch2 executables, each test file compiled once:
+#   mlpslam_core_tests  the files that need only the core (Eigen) and Catch2: always built;
+#   mlpslam_tests       the rest (OpenCV, KITTI, libsvm, the command line): built with OpenCV.
+# A file is sorted by its #include lines (cmake/mlpslamHeaderParts.cmake). ctest lists each test case.
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
 file(GLOB MLPSLAM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-add_executable(mlpslam_tests main.cpp ${MLPSLAM_TEST_SOURCES})
-target_link_libraries(mlpslam_tests PRIVATE mlpslam_cli Catch2::Catch2)
-target_include_directories(mlpslam_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(mlpslam_tests PRIVATE MLPSLAM_CLI_PATH="$<TARGET_FILE:mlpslam_cli_main>")
-add_dependencies(mlpslam_tests mlpslam_cli_main)
+file(GLOB MLPSLAM_TEST_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
+mlpslam_files_needing(MLPSLAM_FULL_TEST_FILES BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR}
+                      MARKER "^(opencv2/|pugixml|nlohmann/|CLI/|(libsvm/)?svm\\.h$|mlpslam/cli\\.hpp$)"
+                      KNOWN ${MLPSLAM_OPENCV_HEADER_NAMES} ${MLPSLAM_LIBSVM_HEADER_NAMES}
+                      FILES ${MLPSLAM_TEST_SOURCES} ${MLPSLAM_TEST_HEADERS})
+set(MLPSLAM_FULL_TEST_SOURCES ${MLPSLAM_FULL_TEST_FILES})
+list(FILTER MLPSLAM_FULL_TEST_SOURCES INCLUDE REGEX "\\.cpp$")
+set(MLPSLAM_CORE_TEST_SOURCES ${MLPSLAM_TEST_SOURCES})
+if(MLPSLAM_FULL_TEST_SOURCES)
+  list(REMOVE_ITEM MLPSLAM_CORE_TEST_SOURCES ${MLPSLAM_FULL_TEST_SOURCES})
+endif()
+# Read by the configure-without-OpenCV check below (consumer/run_without_opencv.cmake).
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/core_test_sources.txt "${MLPSLAM_CORE_TEST_SOURCES}")
+
+# Catch2's main (with --skip-unless-cpu) compiled once for both executables.
+add_library(mlpslam_test_main OBJECT main.cpp)
+target_link_libraries(mlpslam_test_main PUBLIC mlpslam mlpslam_development Catch2::Catch2)
+
+add_executable(mlpslam_core_tests ${MLPSLAM_CORE_TEST_SOURCES})
+target_link_libraries(mlpslam_core_tests PRIVATE mlpslam_test_main mlpslam mlpslam_development Catch2::Catch2)
+target_include_directories(mlpslam_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+set(MLPSLAM_TEST_TARGETS mlpslam_core_tests)
+
+if(MLPSLAM_HAVE_OPENCV)
+  add_executable(mlpslam_tests ${MLPSLAM_FULL_TEST_SOURCES})
+  target_link_libraries(mlpslam_tests PRIVATE mlpslam_test_main mlpslam_cli Catch2::Catch2)
+  target_include_directories(mlpslam_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(mlpslam_tests PRIVATE MLPSLAM_CLI_PATH="$<TARGET_FILE:mlpslam_cli_main>")
+  add_dependencies(mlpslam_tests mlpslam_cli_main)
+  list(APPEND MLPSLAM_TEST_TARGETS mlpslam_tests)
+else()
+  list(TRANSFORM MLPSLAM_FULL_TEST_SOURCES REPLACE ".*/" "" OUTPUT_VARIABLE _names)
+  list(JOIN _names " " _names)
+  message(STATUS "mlpslam: OpenCV not found: only mlpslam_core_tests; skipping ${_names}")
+endif()
+# One target that builds every test executable there is (the sanitize build preset uses it).
+add_custom_target(mlpslam_all_tests)
+add_dependencies(mlpslam_all_tests ${MLPSLAM_TEST_TARGETS})
 
 # Tests tagged [slow] (whole-drive work) are left out of the sanitizer build; "~[.]" keeps the
 # hidden manual cases out too (Catch2 includes them as soon as any test spec is given).
-if(MLPSLAM_SANITIZE)
-  catch_discover_tests(mlpslam_tests TEST_SPEC "~[slow]~[.]" PROPERTIES TIMEOUT 900)
-else()
-  catch_discover_tests(mlpslam_tests PROPERTIES TIMEOUT 900)
-endif()
+# Cases tagged [cpu-avx2] / [cpu-avx512] compare a SIMD backend with the scalar one: they get one
+# ctest entry per instruction set that reports itself skipped (exit 77) when the CPU lacks it.
+set(MLPSLAM_CPU_SPEC "~[cpu-avx2]~[cpu-avx512]")
+foreach(exe IN LISTS MLPSLAM_TEST_TARGETS)
+  if(MLPSLAM_SANITIZE)
+    catch_discover_tests(${exe} TEST_SPEC "~[slow]~[.]${MLPSLAM_CPU_SPEC}" PROPERTIES TIMEOUT 900)
+  else()
+    catch_discover_tests(${exe} TEST_SPEC "~[.]${MLPSLAM_CPU_SPEC}" PROPERTIES TIMEOUT 900)
+  endif()
+endforeach()
+foreach(isa avx2 avx512)
+  add_test(NAME mlp_backend_${isa}_matches_scalar
+           COMMAND mlpslam_core_tests --skip-unless-cpu ${isa} "[cpu-${isa}]")
+  set_tests_properties(mlp_backend_${isa}_matches_scalar PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+endforeach()
 
 if(NOT EIGEN3_INCLUDE_DIR)
   get_target_property(EIGEN3_INCLUDE_DIR Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
@@ -25,6 +71,16 @@ add_test(NAME core_headers_need_only_eigen
          COMMAND ${CMAKE_CXX_COMPILER} -std=c++20 -Wall -Wextra -Wpedantic -Werror -fsyntax-only
                  -I${PROJECT_SOURCE_DIR}/include -I${EIGEN3_INCLUDE_DIR}
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer/only_eigen.cpp)
+
+# A configure with OpenCV off succeeds, skips what needs it, and its core test files compile with
+# only Eigen and Catch2 on the include path (syntax only: the real build of them is mlpslam_core_tests).
+get_target_property(MLPSLAM_CATCH2_INCLUDE_DIR Catch2::Catch2 INTERFACE_INCLUDE_DIRECTORIES)
+add_test(NAME core_tests_configure_without_opencv
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/no_opencv_work
+                 -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER}
+                 "-DINCLUDE_DIRS=${PROJECT_SOURCE_DIR}/include\;${EIGEN3_INCLUDE_DIR}\;${MLPSLAM_CATCH2_INCLUDE_DIR}\;${CMAKE_CURRENT_SOURCE_DIR}"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_without_opencv.cmake)
+set_tests_properties(core_tests_configure_without_opencv PROPERTIES TIMEOUT 600)
 
 # A throwaway consumer project builds against the installed package through find_package.
 add_test(NAME installed_package_find_package

@@ -12,7 +12,16 @@
 
 using namespace mlpslam;
 
-TEST_CASE("MLP inference equals PyTorch on the golden files", "[mlp][golden]") {
+namespace {
+
+// `backend` against PyTorch's logits and p_dynamic on the golden rows. On a CPU without the
+// backend it warns and compares nothing; ctest runs the [cpu-...] cases through entries that
+// report "skipped" there instead (tests/main.cpp --skip-unless-cpu).
+void check_golden(MlpBackend backend) {
+    if (!mlp_backend_available(backend)) {
+        WARN("CPU lacks " << to_string(backend) << ": not compared with PyTorch");
+        return;
+    }
     const std::string dir = std::string(MLPSLAM_SOURCE_DIR) + "/tests/data/";
     const MlpModel model = load_mlp(dir + "mlp_golden_model.txt");
     REQUIRE(model.shape_string() == "3-16-16-2");
@@ -37,20 +46,28 @@ TEST_CASE("MLP inference equals PyTorch on the golden files", "[mlp][golden]") {
     FeatureBatch x(3, rows.size());
     for (std::size_t i = 0; i < rows.size(); ++i)
         for (std::size_t d = 0; d < 3; ++d) x(d, i) = static_cast<float>(rows[i][d]);
-    for (auto backend : {MlpBackend::Scalar, MlpBackend::Avx2, MlpBackend::Avx512}) {
-        if (!mlp_backend_available(backend)) {
-            WARN("CPU lacks " << to_string(backend) << ": not compared with PyTorch");
-            continue;
-        }
-        MlpClassifier c(model, backend);
-        std::vector<float> logits(2 * rows.size()), p(rows.size());
-        c.logits(x, logits);
-        c.dynamic_score(x, p);
-        for (std::size_t i = 0; i < rows.size(); ++i) {
-            INFO(to_string(backend) << " row " << i);
-            for (std::size_t k = 0; k < 2; ++k)
-                CHECK(std::abs(logits[k * rows.size() + i] - rows[i][3 + k]) <= 1e-5 * std::abs(rows[i][3 + k]) + 1e-6);
-            CHECK(std::abs(p[i] - rows[i][5]) <= 1e-5 * rows[i][5] + 1e-6);
-        }
+    MlpClassifier c(model, backend);
+    std::vector<float> logits(2 * rows.size()), p(rows.size());
+    c.logits(x, logits);
+    c.dynamic_score(x, p);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        INFO(to_string(backend) << " row " << i);
+        for (std::size_t k = 0; k < 2; ++k)
+            CHECK(std::abs(logits[k * rows.size() + i] - rows[i][3 + k]) <= 1e-5 * std::abs(rows[i][3 + k]) + 1e-6);
+        CHECK(std::abs(p[i] - rows[i][5]) <= 1e-5 * rows[i][5] + 1e-6);
     }
+}
+
+}  // namespace
+
+TEST_CASE("MLP inference equals PyTorch on the golden files", "[mlp][golden]") {
+    check_golden(MlpBackend::Scalar);
+}
+
+TEST_CASE("MLP AVX2 inference equals PyTorch on the golden files", "[mlp][golden][cpu-avx2]") {
+    check_golden(MlpBackend::Avx2);
+}
+
+TEST_CASE("MLP AVX-512 inference equals PyTorch on the golden files", "[mlp][golden][cpu-avx512]") {
+    check_golden(MlpBackend::Avx512);
 }

@@ -22,45 +22,54 @@ const std::vector<std::vector<std::size_t>> kShapes{
     {16, 37, 2}, {1, 5, 2}, {5, 2}, {16, 128, 19, 2}, {3, 9, 11, 13, 2}};
 const std::vector<std::size_t> kBatches{0, 1, 7, 8, 9, 15, 16, 17, 31, 33, 200, 1001};
 
-}  // namespace
-
-TEST_CASE("MLP backends agree with the scalar kernel", "[mlp]") {
-    for (auto backend : {MlpBackend::Avx2, MlpBackend::Avx512}) {
-        if (!mlp_backend_available(backend)) {
-            WARN("CPU lacks " << to_string(backend) << ": not tested on this machine");
-            continue;
-        }
-        for (std::size_t s = 0; s < kShapes.size(); ++s) {
-            const MlpModel model = test::random_mlp(kShapes[s], 100 + s);
-            MlpClassifier ref(model, MlpBackend::Scalar);
-            MlpClassifier simd(model, backend);
-            REQUIRE(simd.backend() == backend);
-            for (std::size_t count : kBatches) {
-                // Extra rows beyond D and a padded stride: the kernel must read only its rows.
-                const FeatureBatch x = test::random_features(model.input_dims() + 1, count, 7 * count + s);
-                std::vector<float> l_ref(2 * count), l_simd(2 * count);
-                ref.logits(x, l_ref);
-                simd.logits(x, l_simd);
-                INFO("backend " << to_string(backend) << " shape " << model.shape_string() << " batch " << count);
-                std::size_t bad = 0;
-                for (std::size_t i = 0; i < 2 * count; ++i)
-                    if (!(std::abs(l_ref[i] - l_simd[i]) <= 1e-5f * std::abs(l_ref[i]) + 1e-5f)) ++bad;
-                CHECK(bad == 0);
-                std::vector<float> p_ref(count), p_simd(count);
-                std::vector<std::uint8_t> y_ref(count), y_simd(count);
-                ref.classify_and_score(x, y_ref, p_ref);
-                simd.classify_and_score(x, y_simd, p_simd);
-                std::size_t bad_p = 0, flipped = 0;
-                for (std::size_t i = 0; i < count; ++i) {
-                    if (!(std::abs(p_ref[i] - p_simd[i]) <= 1e-5f * p_ref[i] + 1e-6f)) ++bad_p;
-                    // A label may flip only where the two logits are equal to within the tolerance.
-                    if (y_ref[i] != y_simd[i] && std::abs(l_ref[i] - l_ref[count + i]) > 1e-4f) ++flipped;
-                }
-                CHECK(bad_p == 0);
-                CHECK(flipped == 0);
+// Every shape and batch size through `backend` and through the scalar reference kernel.
+// The [cpu-...] cases below are run by ctest entries that report "skipped" on a CPU without the
+// instruction set (tests/main.cpp --skip-unless-cpu); run by hand there, they warn and compare nothing.
+void check_backend_matches_scalar(MlpBackend backend) {
+    if (!mlp_backend_available(backend)) {
+        WARN("CPU lacks " << to_string(backend) << ": not tested on this machine");
+        return;
+    }
+    for (std::size_t s = 0; s < kShapes.size(); ++s) {
+        const MlpModel model = test::random_mlp(kShapes[s], 100 + s);
+        MlpClassifier ref(model, MlpBackend::Scalar);
+        MlpClassifier simd(model, backend);
+        REQUIRE(simd.backend() == backend);
+        for (std::size_t count : kBatches) {
+            // Extra rows beyond D and a padded stride: the kernel must read only its rows.
+            const FeatureBatch x = test::random_features(model.input_dims() + 1, count, 7 * count + s);
+            std::vector<float> l_ref(2 * count), l_simd(2 * count);
+            ref.logits(x, l_ref);
+            simd.logits(x, l_simd);
+            INFO("backend " << to_string(backend) << " shape " << model.shape_string() << " batch " << count);
+            std::size_t bad = 0;
+            for (std::size_t i = 0; i < 2 * count; ++i)
+                if (!(std::abs(l_ref[i] - l_simd[i]) <= 1e-5f * std::abs(l_ref[i]) + 1e-5f)) ++bad;
+            CHECK(bad == 0);
+            std::vector<float> p_ref(count), p_simd(count);
+            std::vector<std::uint8_t> y_ref(count), y_simd(count);
+            ref.classify_and_score(x, y_ref, p_ref);
+            simd.classify_and_score(x, y_simd, p_simd);
+            std::size_t bad_p = 0, flipped = 0;
+            for (std::size_t i = 0; i < count; ++i) {
+                if (!(std::abs(p_ref[i] - p_simd[i]) <= 1e-5f * p_ref[i] + 1e-6f)) ++bad_p;
+                // A label may flip only where the two logits are equal to within the tolerance.
+                if (y_ref[i] != y_simd[i] && std::abs(l_ref[i] - l_ref[count + i]) > 1e-4f) ++flipped;
             }
+            CHECK(bad_p == 0);
+            CHECK(flipped == 0);
         }
     }
+}
+
+}  // namespace
+
+TEST_CASE("MLP AVX2 backend agrees with the scalar kernel", "[mlp][cpu-avx2]") {
+    check_backend_matches_scalar(MlpBackend::Avx2);
+}
+
+TEST_CASE("MLP AVX-512 backend agrees with the scalar kernel", "[mlp][cpu-avx512]") {
+    check_backend_matches_scalar(MlpBackend::Avx512);
 }
 
 TEST_CASE("MLP scalar kernel equals a direct evaluation", "[mlp]") {
@@ -87,7 +96,14 @@ TEST_CASE("MLP scalar kernel equals a direct evaluation", "[mlp]") {
     }
 }
 
-TEST_CASE("MLP log1p kernel handles zeros, negatives, NaN, infinities and huge values", "[mlp]") {
+namespace {
+
+// relu(log1p(x)) through `backend` on zeros, negatives, NaN, infinities and huge values.
+void check_log1p_kernel(MlpBackend backend) {
+    if (!mlp_backend_available(backend)) {
+        WARN("CPU lacks " << to_string(backend) << ": not tested on this machine");
+        return;
+    }
     MlpModel model = MlpModel::zeros({1, 1, 2});
     model.normalizer.scaling[0] = FeatureScaling::Log1p;
     model.layers[0].weights = {1.0f};
@@ -96,21 +112,29 @@ TEST_CASE("MLP log1p kernel handles zeros, negatives, NaN, infinities and huge v
                                     std::numeric_limits<float>::infinity(), 1e-30f, 123.456f, 7e-5f, 0.999f, 1e10f, 2.0f};
     FeatureBatch x(1, values.size());
     for (std::size_t i = 0; i < values.size(); ++i) x(0, i) = values[i];
-    for (auto backend : {MlpBackend::Scalar, MlpBackend::Avx2, MlpBackend::Avx512}) {
-        if (!mlp_backend_available(backend)) {
-            WARN("CPU lacks " << to_string(backend));
-            continue;
-        }
-        MlpClassifier c(model, backend);
-        std::vector<float> l(2 * values.size());
-        c.logits(x, l);
-        for (std::size_t i = 0; i < values.size(); ++i) {
-            INFO(to_string(backend) << " x = " << values[i]);
-            const float want = std::log1p(values[i] > 0 ? values[i] : 0.0f);
-            if (std::isinf(want)) CHECK(std::isinf(l[i]));
-            else CHECK(std::abs(l[i] - want) <= 1e-6f * want + 1e-30f);
-        }
+    MlpClassifier c(model, backend);
+    std::vector<float> l(2 * values.size());
+    c.logits(x, l);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        INFO(to_string(backend) << " x = " << values[i]);
+        const float want = std::log1p(values[i] > 0 ? values[i] : 0.0f);
+        if (std::isinf(want)) CHECK(std::isinf(l[i]));
+        else CHECK(std::abs(l[i] - want) <= 1e-6f * want + 1e-30f);
     }
+}
+
+}  // namespace
+
+TEST_CASE("MLP log1p kernel handles zeros, negatives, NaN, infinities and huge values", "[mlp]") {
+    check_log1p_kernel(MlpBackend::Scalar);
+}
+
+TEST_CASE("MLP AVX2 log1p kernel handles zeros, negatives, NaN, infinities and huge values", "[mlp][cpu-avx2]") {
+    check_log1p_kernel(MlpBackend::Avx2);
+}
+
+TEST_CASE("MLP AVX-512 log1p kernel handles zeros, negatives, NaN, infinities and huge values", "[mlp][cpu-avx512]") {
+    check_log1p_kernel(MlpBackend::Avx512);
 }
 
 TEST_CASE("MLP backend selection", "[mlp]") {

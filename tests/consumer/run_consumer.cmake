@@ -16,6 +16,17 @@ run_step(${CMAKE_COMMAND} -S ${CONSUMER_DIR} -B ${WORK_DIR}/consumer -G ${GENERA
          -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix)
 run_step(${CMAKE_COMMAND} --build ${WORK_DIR}/consumer)
 run_step(${WORK_DIR}/consumer/consumer)
+# The installing build found OpenCV (this test runs in a tree with the tools), so the package
+# must hand mlpslam::opencv to the consumer as well, with its headers installed.
+if(NOT EXISTS ${WORK_DIR}/consumer/consumer_opencv)
+  message(FATAL_ERROR "the installed package did not define mlpslam::opencv")
+endif()
+run_step(${WORK_DIR}/consumer/consumer_opencv)
+foreach(header mlpslam/opencv/image.hpp mlpslam/kitti/tracklets.hpp mlpslam/svm.hpp)
+  if(NOT EXISTS ${WORK_DIR}/prefix/include/${header})
+    message(FATAL_ERROR "${header} was not installed")
+  endif()
+endforeach()
 if(NOT EXISTS ${WORK_DIR}/prefix/include/mlpslam/mlpslam.hpp)
   message(FATAL_ERROR "headers were not installed")
 endif()
