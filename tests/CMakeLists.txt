@@ -17,8 +17,12 @@ set(MLPSLAM_CORE_TEST_SOURCES ${MLPSLAM_TEST_SOURCES})
 if(MLPSLAM_FULL_TEST_SOURCES)
   list(REMOVE_ITEM MLPSLAM_CORE_TEST_SOURCES ${MLPSLAM_FULL_TEST_SOURCES})
 endif()
-# Read by the configure-without-OpenCV check below (consumer/run_without_opencv.cmake).
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/core_test_sources.txt "${MLPSLAM_CORE_TEST_SOURCES}")
+# Only the core test files whose name matches this regex (the configure-without-OpenCV check
+# below builds one file this way; empty: all of them).
+set(MLPSLAM_CORE_TEST_FILTER "" CACHE STRING "Regex: build only the matching core test files")
+if(MLPSLAM_CORE_TEST_FILTER)
+  list(FILTER MLPSLAM_CORE_TEST_SOURCES INCLUDE REGEX "${MLPSLAM_CORE_TEST_FILTER}")
+endif()
 
 # Catch2's main (with --skip-unless-cpu) compiled once for both executables.
 add_library(mlpslam_test_main OBJECT main.cpp)
@@ -72,14 +76,12 @@ add_test(NAME core_headers_need_only_eigen
                  -I${PROJECT_SOURCE_DIR}/include -I${EIGEN3_INCLUDE_DIR}
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer/only_eigen.cpp)
 
-# A configure with OpenCV off succeeds, skips what needs it, and its core test files compile with
-# only Eigen and Catch2 on the include path (syntax only: the real build of them is mlpslam_core_tests).
-get_target_property(MLPSLAM_CATCH2_INCLUDE_DIR Catch2::Catch2 INTERFACE_INCLUDE_DIRECTORIES)
+# A configure with OpenCV off succeeds, says what it skips, generates no target that needs OpenCV,
+# and builds and runs a core test executable from one test file (test_depth_filter.cpp, through the
+# umbrella header) at -O0: the full build of every core test file is mlpslam_core_tests above.
 add_test(NAME core_tests_configure_without_opencv
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/no_opencv_work
-                 -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER}
-                 "-DINCLUDE_DIRS=${PROJECT_SOURCE_DIR}/include\;${EIGEN3_INCLUDE_DIR}\;${MLPSLAM_CATCH2_INCLUDE_DIR}\;${CMAKE_CURRENT_SOURCE_DIR}"
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_without_opencv.cmake)
+                 -DGENERATOR=${CMAKE_GENERATOR} -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_without_opencv.cmake)
 set_tests_properties(core_tests_configure_without_opencv PROPERTIES TIMEOUT 600)
 
 # A throwaway consumer project builds against the installed package through find_package.

@@ -10,11 +10,11 @@
 int main() {
     const cv::Mat image(4, 6, CV_8UC1, cv::Scalar(7));
     const mlpslam::GrayImageView view = mlpslam::opencv::gray_view(image);
-    const auto tracklets = mlpslam::parse_tracklets(
+    const auto tracklets = mlpslam::kitti::parse_tracklets(
         "<boost_serialization><tracklets><count>0</count></tracklets></boost_serialization>", "inline.xml");
     bool rejected = false;
     try {
-        (void)mlpslam::parse_tracklets("<not xml", "bad.xml");
+        (void)mlpslam::kitti::parse_tracklets("<not xml", "bad.xml");
     } catch (const mlpslam::DataError&) {
         rejected = true;
     }

@@ -1,7 +1,6 @@
-# Configures the project in a scratch tree with OpenCV disabled, as a machine without it would,
-# and checks that the configure succeeds, says what it skips, generates mlpslam_core_tests and
-# not mlpslam_tests, and that every core test file compiles with only include/, Eigen, Catch2 and
-# tests/ on the include path (-fsyntax-only: the full build of those files is mlpslam_core_tests).
+# Configures the project in a scratch tree with OpenCV disabled, as on a machine without it, and
+# checks that the configure succeeds, says what it skips and generates no target that needs
+# OpenCV; then builds mlpslam_core_tests from one core test file (-O0, to stay quick) and runs it.
 file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${WORK_DIR})
 function(run_step out_var)
@@ -12,8 +11,11 @@ function(run_step out_var)
   set(${out_var} "${out}${err}" PARENT_SCOPE)
 endfunction()
 run_step(configure ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -G ${GENERATOR}
-         -DCMAKE_BUILD_TYPE=Release -DCMAKE_DISABLE_FIND_PACKAGE_OpenCV=ON -DMLPSLAM_INSTALL=OFF)
-foreach(expected "OpenCV not found: skipping the mlpslam command line" "OpenCV not found: only mlpslam_core_tests")
+         -DCMAKE_BUILD_TYPE= -DCMAKE_DISABLE_FIND_PACKAGE_OpenCV=ON -DMLPSLAM_INSTALL=OFF
+         -DMLPSLAM_CORE_TEST_FILTER=/test_depth_filter\\.cpp$)
+foreach(expected "OpenCV not found: skipping the mlpslam command line"
+                 "OpenCV not found: only mlpslam_core_tests"
+                 "OpenCV not found: skipping bench_frontend.cpp")
   string(FIND "${configure}" "${expected}" at)
   if(at EQUAL -1)
     message(FATAL_ERROR "the configure without OpenCV did not say \"${expected}\":\n${configure}")
@@ -23,20 +25,9 @@ run_step(targets ${CMAKE_COMMAND} --build ${WORK_DIR}/build --target help)
 if(NOT targets MATCHES "mlpslam_core_tests")
   message(FATAL_ERROR "no mlpslam_core_tests target without OpenCV:\n${targets}")
 endif()
-if(targets MATCHES "mlpslam_tests[^_]|mlpslam_tests$|mlpslam_cli")
+if(targets MATCHES "mlpslam_tests([^_]|$)|mlpslam_cli|example_|bench_frontend|bench_pipeline")
   message(FATAL_ERROR "targets that need OpenCV were generated without it:\n${targets}")
 endif()
-file(READ ${WORK_DIR}/build/tests/core_test_sources.txt sources)
-list(LENGTH sources count)
-if(count LESS 10)
-  message(FATAL_ERROR "only ${count} core test files: ${sources}")
-endif()
-set(includes)
-foreach(dir IN LISTS INCLUDE_DIRS)
-  list(APPEND includes -I${dir})
-endforeach()
-foreach(src IN LISTS sources)
-  run_step(ignored ${CXX} -std=c++20 -fsyntax-only ${includes} "-DMLPSLAM_SOURCE_DIR=\"${SOURCE_DIR}\""
-           "-DMLPSLAM_SHARED_DATA_DIR=\"${SOURCE_DIR}/../shared/data\"" ${src})
-endforeach()
-message(STATUS "configure without OpenCV works; ${count} core test files compile with Eigen and Catch2 alone")
+run_step(ignored ${CMAKE_COMMAND} --build ${WORK_DIR}/build --target mlpslam_core_tests)
+run_step(ran ${WORK_DIR}/build/tests/mlpslam_core_tests)
+message(STATUS "configure without OpenCV works; mlpslam_core_tests built and ran:\n${ran}")
