@@ -243,7 +243,7 @@ TEST_CASE("labelled CSV: whatever the writer writes reads back identically, or i
     refused([](LabelledDataset& d) { d.extra_values[4] = std::string(limits::kMaxLineBytes, 'x'); });
 }
 
-TEST_CASE("--json output never dies on bytes that are not UTF-8", "[hardening]") {
+TEST_CASE("json: --json output never dies on bytes that are not UTF-8", "[hardening]") {
     TempDir tmp("utf8");
     const fs::path csv = tmp.path / "bad\xff-name.csv";
     write_text(csv, kCsvHeader + ",\xff\xfe\n1,2,3,0,4,5,1,0,1,2,3,x\n");
