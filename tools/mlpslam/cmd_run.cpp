@@ -181,8 +181,9 @@ void run_command(Context& context, const RunCommandOptions& o) {
         const ErrorScaling scaling = error_scaling(FeatureScaling::Log1p);
         auto fit = [&](auto classifier) {
             const eval::MethodRun fitted = eval::run_method(classifier, protocol.parts(0), eval::RunOptions{false, false});
-            context.err << "mlpslam run: " << rule << " fitted on " << o.fit_on << " (test split accuracy "
-                        << 100.0 * fitted.confusion.accuracy() << " %)\n";
+            if (!context.quiet)
+                context.err << "mlpslam run: " << rule << " fitted on " << o.fit_on << " (test split accuracy "
+                            << 100.0 * fitted.confusion.accuracy() << " %)\n";
             run_with(context, o, sequence, *mode, std::move(classifier));
         };
         if (rule == "epipolar") fit(EpipolarOnly(scaling));
