@@ -92,7 +92,6 @@ public:
         } else {
             for (std::size_t i = 0; i < n; ++i) frame.labels[i] = PointLabel::Outside, frame.box_of_point[i] = -1;
         }
-        for (auto& e : frame.errors) e = ErrorFeature{};
 
         // 2. The mode's labels before any pose.
         switch (mode) {
@@ -114,6 +113,7 @@ public:
 
         // 3. Coarse pose (classifier modes) or the only pose.
         if (!coarse_to_fine(mode)) {
+            for (auto& e : frame.errors) e = ErrorFeature{};  // no errors in these modes (the generator zeroes them otherwise)
             for (std::size_t i = 0; i < n; ++i) use_[i] = is_static(frame.labels[i]) ? 1 : 0;
             report_.fine_points = count(use_);
             const auto t = Clock::now();

@@ -7,7 +7,9 @@
 
 #include <mlpslam/camera.hpp>
 #include <mlpslam/geometry.hpp>
+#include <mlpslam/pose/point_model.hpp>
 #include <mlpslam/pose/se3.hpp>
+#include <mlpslam/types.hpp>
 
 #include <Eigen/Core>
 
@@ -45,6 +47,25 @@ struct PosePoints {
         }
     }
     [[nodiscard]] std::size_t padded() const noexcept { return x.size(); }
+
+    /// Fills point k from correspondence c (usable for pose, point_model.hpp): the previous point
+    /// back-projected, the current observation, stereo or mono, the octave's information and the
+    /// chi2 threshold of its kind. Leaves huber_delta and active to the caller. Returns stereo.
+    bool set(std::size_t k, const StereoCamera& camera, const Correspondence& c, double info, double chi2_stereo,
+             double chi2_mono) noexcept {
+        const Eigen::Vector3d p = camera.back_project(c.u1, c.v1, c.depth1_m);
+        const bool is_stereo = is_stereo_for_pose(c);
+        x[k] = p.x();
+        y[k] = p.y();
+        z[k] = p.z();
+        u[k] = c.u2;
+        v[k] = c.v2;
+        u_right[k] = is_stereo ? c.right_u2 : 0.0;
+        stereo[k] = is_stereo ? 1.0 : 0.0;
+        information[k] = info;
+        chi2_threshold[k] = is_stereo ? chi2_stereo : chi2_mono;
+        return is_stereo;
+    }
 };
 
 /// H = sum w J^T Omega J (6x6), g = sum w J^T Omega r, cost = sum rho(chi2) over active points.

@@ -224,18 +224,8 @@ inline PoseEstimate PoseOptimizer::solve(const StereoCamera& camera, std::span<c
     for (std::size_t i = 0; i < points.size(); ++i) {
         const Correspondence& c = points[i];
         if (use[i] == 0 || !is_usable_for_pose(c)) continue;
-        const Eigen::Vector3d x = camera.back_project(c.u1, c.v1, c.depth1_m);
-        const bool stereo = is_stereo_for_pose(c);
-        points_.x[k] = x.x();
-        points_.y[k] = x.y();
-        points_.z[k] = x.z();
-        points_.u[k] = c.u2;
-        points_.v[k] = c.v2;
-        points_.u_right[k] = stereo ? c.right_u2 : 0.0;
-        points_.stereo[k] = stereo ? 1.0 : 0.0;
-        points_.information[k] = information_(c.octave);
+        const bool stereo = points_.set(k, camera, c, information_(c.octave), config_.chi2_stereo, config_.chi2_mono);
         points_.huber_delta[k] = stereo ? config_.huber_delta_stereo : config_.huber_delta_mono;
-        points_.chi2_threshold[k] = stereo ? config_.chi2_stereo : config_.chi2_mono;
         points_.active[k] = start_inliers.empty() || start_inliers[i] != 0 ? 1.0 : 0.0;
         source_index_[k] = static_cast<std::uint32_t>(i);
         ++k;
