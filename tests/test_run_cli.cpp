@@ -154,7 +154,7 @@ TEST_CASE("mlpslam run reads the KITTI odometry layout and refuses box modes wit
     CHECK(j["frames"] == frames);
     CHECK(j["ate_rmse_m"].get<double>() < 0.2);
     CHECK_FALSE(j.contains("live_labels"));
-    CHECK(run_cli({"run", "--kitti-odom", root.string(), "--seq", "00", "--mode", "full", "--out", traj}, out, err) == 2);
+    CHECK(run_cli({"run", "--kitti-odom", root.string(), "--seq", "00", "--mode", "boxdrop", "--out", traj}, out, err) == 2);
     CHECK(err.find("needs object boxes") != std::string::npos);
 }
 
@@ -164,7 +164,7 @@ TEST_CASE("mlpslam run refuses bad options before any work", "[run][cli]") {
     const auto traj = (dir / "t.txt").string();
     CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", "0001", "--mode", "dynaslam", "--out", traj}, out,
                   err) == 2);
-    CHECK(err.find("unknown --mode") != std::string::npos);
+    CHECK(err.find("unknown mode 'dynaslam'") != std::string::npos);
     CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", "0001", "--mode", "full", "--out", traj}, out,
                   err) == 2);
     CHECK(err.find("--model") != std::string::npos);

@@ -6,17 +6,11 @@
 
 #include "mlpslam/cli.hpp"
 
-#include <mlpslam/baselines.hpp>
 #include <mlpslam/error.hpp>
-#include <mlpslam/eval/protocol.hpp>
 #include <mlpslam/kitti/run.hpp>
 #include <mlpslam/kitti/sequence.hpp>
-#include <mlpslam/mlp_batch.hpp>
-#include <mlpslam/mlp_io.hpp>
+#include <mlpslam/kitti/vo_run.hpp>
 #include <mlpslam/opencv/draw.hpp>
-#include <mlpslam/opencv/stereo_vo.hpp>
-#include <mlpslam/pipeline.hpp>
-#include <mlpslam/pose.hpp>
 #include <mlpslam/trajectory.hpp>
 
 #include <filesystem>
@@ -116,18 +110,29 @@ void report(Context& context, const RunCommandOptions& o, const kitti::StereoSeq
     }
 }
 
-template <class Classifier>
-void run_with(Context& context, const RunCommandOptions& o, const kitti::StereoSequence& sequence, FilterMode mode,
-              Classifier classifier) {
-    PipelineConfig pc;
-    pc.mode = mode;
-    RobustPoseSolverConfig solver_config;
-    solver_config.ransac.seed = o.seed;
-    FilterPipeline pipeline(pc, std::move(classifier), RobustPoseSolver(solver_config));
-    opencv::StereoVoConfig vc;
-    vc.frontend.features = o.features;
-    vc.frontend.max_depth_m = static_cast<float>(o.max_depth_m);
-    opencv::StereoVo vo(sequence.camera, vc, std::move(pipeline));
+void run_command(Context& context, const RunCommandOptions& o) {
+    const bool raw = !o.kitti_raw.empty();
+    if (raw == !o.kitti_odom.empty())
+        throw InvalidArgument("give either --kitti-raw DATE_DIR --drive DRIVE or --kitti-odom ROOT --seq NN");
+    if (raw && o.drive.empty()) throw InvalidArgument("--kitti-raw needs --drive");
+    if (!raw && o.seq.empty()) throw InvalidArgument("--kitti-odom needs --seq");
+    if (raw && !o.boxes.empty()) throw InvalidArgument("--boxes is for --kitti-odom (a raw drive has its tracklets)");
+    kitti::VoRunConfig config;
+    config.mode = o.mode;
+    config.model = o.model;
+    config.fit_on = o.fit_on;
+    config.features = o.features;
+    config.max_depth_m = o.max_depth_m;
+    config.seed = o.seed;
+    config.validate();
+    check_output(o.out, "--out");
+    if (!o.figure_out.empty()) check_output(o.figure_out, "--figure-out");
+    kitti::StereoSequence sequence =
+        raw ? kitti::raw_sequence(o.kitti_raw, o.drive, true) : kitti::odometry_sequence(o.kitti_odom, o.seq, o.boxes);
+    if (o.first > 0 || o.frames > 0) sequence.restrict_frames(o.first, o.frames);
+    if (!o.figure_out.empty() && (o.figure_frame < 1 || static_cast<std::size_t>(o.figure_frame) >= sequence.size()))
+        throw InvalidArgument("--figure " + std::to_string(o.figure_frame) + " is not a tracked frame (1.." +
+                              std::to_string(sequence.size() - 1) + ")");
     Progress progress(context, "run " + o.mode, sequence.size());
     kitti::RunOptions ro;
     ro.progress = [&](std::size_t done, std::size_t) { progress.update(done); };
@@ -139,62 +144,13 @@ void run_with(Context& context, const RunCommandOptions& o, const kitti::StereoS
                                                                         frame.boxes, frame.box_is_moving, title));
         };
     }
-    const kitti::SequenceRun run = kitti::run_sequence(sequence, vo, ro);
+    const kitti::VoRun result = kitti::run_vo(sequence, config, ro);
     progress.finish();
-    write_kitti_poses(o.out, run.poses);
-    report(context, o, sequence, run);
-}
-
-void run_command(Context& context, const RunCommandOptions& o) {
-    const bool raw = !o.kitti_raw.empty();
-    if (raw == !o.kitti_odom.empty())
-        throw InvalidArgument("give either --kitti-raw DATE_DIR --drive DRIVE or --kitti-odom ROOT --seq NN");
-    if (raw && o.drive.empty()) throw InvalidArgument("--kitti-raw needs --drive");
-    if (!raw && o.seq.empty()) throw InvalidArgument("--kitti-odom needs --seq");
-    if (raw && !o.boxes.empty()) throw InvalidArgument("--boxes is for --kitti-odom (a raw drive has its tracklets)");
-    // epipolar, pointslot, cfp: the full pipeline with that rule in place of the MLP
-    const std::string rule = o.mode == "epipolar" || o.mode == "pointslot" || o.mode == "cfp" ? o.mode : "";
-    const auto mode = rule.empty() ? parse_filter_mode(o.mode) : std::optional<FilterMode>(FilterMode::Full);
-    if (!mode) throw InvalidArgument("unknown --mode '" + o.mode + "' (none, oracle, boxdrop, boxes, mlp, full, epipolar, pointslot, cfp)");
-    if (!rule.empty() && o.fit_on.empty())
-        throw InvalidArgument("mode '" + o.mode + "' needs --fit-on CSV (a labelled CSV whose training split fits the rule)");
-    check_output(o.out, "--out");
-    if (!o.figure_out.empty()) check_output(o.figure_out, "--figure-out");
-    kitti::StereoSequence sequence =
-        raw ? kitti::raw_sequence(o.kitti_raw, o.drive, true) : kitti::odometry_sequence(o.kitti_odom, o.seq, o.boxes);
-    if (o.first > 0 || o.frames > 0) sequence.restrict_frames(o.first, o.frames);
-    if (!o.figure_out.empty() && (o.figure_frame < 1 || static_cast<std::size_t>(o.figure_frame) >= sequence.size()))
-        throw InvalidArgument("--figure " + std::to_string(o.figure_frame) + " is not a tracked frame (1.." +
-                              std::to_string(sequence.size() - 1) + ")");
-    if (uses_boxes(*mode) && !sequence.has_boxes())
-        throw InvalidArgument("mode '" + o.mode + "' needs object boxes, and " + sequence.name +
-                              " has none (modes without boxes: none, mlp)");
-    if (!rule.empty()) {
-        // The rule in place of the MLP, fitted on the training split of a labelled CSV (seed 1,
-        // ambiguous rows and movers under 1 px left out: Table 1's protocol).
-        eval::ProtocolConfig pc;
-        pc.filter.drop_ambiguous = true;
-        pc.filter.min_motion_px = 1.0;
-        pc.first_seed = 1;
-        const eval::EvalData data = eval::EvalData::load(o.fit_on);
-        const eval::EvalProtocol protocol(data, pc);
-        const ErrorScaling scaling = error_scaling(FeatureScaling::Log1p);
-        auto fit = [&](auto classifier) {
-            const eval::MethodRun fitted = eval::run_method(classifier, protocol.parts(0), eval::RunOptions{false, false});
-            if (!context.quiet)
-                context.err << "mlpslam run: " << rule << " fitted on " << o.fit_on << " (test split accuracy "
-                            << 100.0 * fitted.confusion.accuracy() << " %)\n";
-            run_with(context, o, sequence, *mode, std::move(classifier));
-        };
-        if (rule == "epipolar") fit(EpipolarOnly(scaling));
-        else if (rule == "pointslot") fit(PointSlotLike(scaling));
-        else fit(CfpLike(scaling));
-    } else if (uses_classifier(*mode)) {
-        if (o.model.empty()) throw InvalidArgument("mode '" + o.mode + "' needs --model (MLP weights, see mlpslam train)");
-        run_with(context, o, sequence, *mode, MlpBatchClassifier(load_mlp(o.model)));
-    } else {
-        run_with(context, o, sequence, *mode, NoClassifier{});
-    }
+    if (result.rule_test_accuracy && !context.quiet)
+        context.err << "mlpslam run: " << o.mode << " fitted on " << o.fit_on << " (test split accuracy "
+                    << 100.0 * *result.rule_test_accuracy << " %)\n";
+    write_kitti_poses(o.out, result.run.poses);
+    report(context, o, sequence, result.run);
 }
 
 const Register run_registration{"run", [](CLI::App& app, Context& context) {
