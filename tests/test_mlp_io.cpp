@@ -96,6 +96,23 @@ TEST_CASE("MLP weights file errors name the file and the line", "[mlp][io]") {
     CHECK_THAT(parse_error(""), Catch::Contains("model.txt:1") && Catch::Contains("unexpected end of file"));
 }
 
+TEST_CASE("MLP weights file is read by the one line reader: line cap, CR endings, float range", "[mlp][io]") {
+    const std::string good = to_text(test::random_mlp({3, 4, 2}, 5));
+    // A value beyond the float range is named as such, not as "not a number".
+    CHECK_THAT(parse_error(replace_line(good, 11, "0.1 1e39 0.3")),
+               Catch::Contains("model.txt:11") && Catch::Contains("beyond the float range"));
+    // Old Mac (CR only) and Windows (CRLF) line ends read as the same model.
+    std::string cr = good, crlf;
+    for (char& c : cr)
+        if (c == '\n') c = '\r';
+    for (char c : good) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+    CHECK(parse_error(cr) == "no error");
+    CHECK(parse_error(crlf) == "no error");
+    // A line past limits::kMaxLineBytes is refused with its number, before it is held whole.
+    const std::string long_comment = "# " + std::string(limits::kMaxLineBytes + 10, 'x');
+    CHECK_THAT(parse_error("mlpslam-mlp 2\n" + long_comment + "\n"), Catch::Contains("model.txt:2"));
+}
+
 TEST_CASE("MLP weights file version 2 names the inputs; version 1 still loads", "[mlp][io]") {
     MlpModel plus = test::random_mlp({5, 8, 2}, 4);
     plus.inputs = {"e_I", "e_D", "e_Re", "depth_z", "box_u"};

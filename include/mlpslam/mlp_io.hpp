@@ -32,6 +32,7 @@
 #include <mlpslam/limits.hpp>
 #include <mlpslam/mlp/model.hpp>
 #include <mlpslam/normalization.hpp>
+#include <mlpslam/text_reader.hpp>
 
 #include <charconv>
 #include <cmath>
@@ -107,29 +108,29 @@ inline void append_mlp_float(std::string& out, float v) {
     out.append(buf, res.ptr);
 }
 
-/// Line reader that skips blank and '#' lines and splits on spaces and tabs.
+/// Reads content lines (blank and '#' lines skipped) through the one LineReader, so lines
+/// longer than limits::kMaxLineBytes and read errors are refused like in every other text file,
+/// and splits them on spaces and tabs.
 class MlpFileReader {
 public:
-    MlpFileReader(std::istream& in, std::string name) : in_(in), name_(std::move(name)) {}
+    MlpFileReader(std::istream& in, std::string name) : lines_(in, std::move(name)) {}
 
     /// Reads the next content line; throws "unexpected end of file" naming `expected`.
     void next(std::string_view expected) {
         for (;;) {
-            if (!std::getline(in_, line_)) {
-                if (in_.bad()) throw DataError(name_, line_no_, "read error");
-                throw DataError(name_, line_no_ + 1, "unexpected end of file, expected " + std::string(expected));
-            }
-            ++line_no_;
-            if (!line_.empty() && line_.back() == '\r') line_.pop_back();
-            split();
+            if (!lines_.next(line_))
+                throw DataError(lines_.name(), lines_.line_number() + 1,
+                                "unexpected end of file, expected " + std::string(expected));
+            split_fields(line_, {}, true, tokens_);
             if (!tokens_.empty() && tokens_.front().front() != '#') return;
         }
     }
     [[nodiscard]] const std::vector<std::string_view>& tokens() const noexcept { return tokens_; }
-    [[nodiscard]] const std::string& line() const noexcept { return line_; }
-    [[nodiscard]] std::size_t line_no() const noexcept { return line_no_; }
-    [[noreturn]] void fail(const std::string& what) const { throw DataError(name_, line_no_, what); }
-    [[nodiscard]] const std::string& name() const noexcept { return name_; }
+    /// The current line, valid until the next call of next().
+    [[nodiscard]] std::string_view line() const noexcept { return line_; }
+    [[nodiscard]] std::size_t line_no() const noexcept { return lines_.line_number(); }
+    [[noreturn]] void fail(const std::string& what) const { throw DataError(lines_.name(), line_no(), what); }
+    [[nodiscard]] const std::string& name() const noexcept { return lines_.name(); }
 
     /// Requires the line to start with `key` and hold exactly `count` values after it (any count when npos).
     void expect_key(std::string_view key, std::size_t count = std::string_view::npos) const {
@@ -144,16 +145,15 @@ public:
             fail(what);
         }
     }
-    /// Token i as a finite float.
+    /// Token i as a finite float (parse_finite_float: correctly rounded, beyond the float range refused).
     [[nodiscard]] float number(std::size_t i) const {
-        std::string_view s = tokens_[i];
-        if (!s.empty() && s.front() == '+') s.remove_prefix(1);
         float v = 0;
-        const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
-        if (res.ec != std::errc{} || res.ptr != s.data() + s.size())
-            fail("expected a number, got '" + std::string(tokens_[i]) + "'");
-        if (!std::isfinite(v)) fail("value '" + std::string(tokens_[i]) + "' is not finite");
-        return v;
+        switch (parse_finite_float(tokens_[i], v)) {
+            case FloatParse::Ok: return v;
+            case FloatParse::OutOfRange: fail("value '" + std::string(tokens_[i]) + "' is beyond the float range");
+            case FloatParse::NotANumber: break;
+        }
+        fail("expected a finite number, got '" + std::string(tokens_[i]) + "'");
     }
     /// Token i as a positive integer no larger than `max`.
     [[nodiscard]] std::size_t count(std::size_t i, std::size_t max) const {
@@ -166,22 +166,9 @@ public:
     }
 
 private:
-    void split() {
-        tokens_.clear();
-        const std::string_view l = line_;
-        std::size_t i = 0;
-        while (i < l.size()) {
-            while (i < l.size() && (l[i] == ' ' || l[i] == '\t')) ++i;
-            const std::size_t start = i;
-            while (i < l.size() && l[i] != ' ' && l[i] != '\t') ++i;
-            if (i > start) tokens_.push_back(l.substr(start, i - start));
-        }
-    }
-    std::istream& in_;
-    std::string name_;
-    std::string line_;
+    LineReader lines_;
+    std::string_view line_;
     std::vector<std::string_view> tokens_;
-    std::size_t line_no_ = 0;
 };
 
 }  // namespace detail
@@ -284,9 +271,9 @@ inline void save_mlp(const std::filesystem::path& path, const MlpModel& model) {
     r.next("'trained_on ...'");
     r.expect_key("trained_on");
     {
-        const std::string& line = r.line();
+        const std::string_view line = r.line();
         const std::size_t at = line.find("trained_on") + std::string_view("trained_on").size();
-        m.trained_on = detail::provenance_text(std::string_view(line).substr(at));
+        m.trained_on = detail::provenance_text(line.substr(at));
     }
     r.next("'layers N'");
     r.expect_key("layers", 1);
