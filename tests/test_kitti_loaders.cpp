@@ -154,6 +154,33 @@ TEST_CASE("raw drive: 108 frames, poses equal the independent reference, path ab
     CHECK(d.poses.back().translation.z() > 100.0);
 }
 
+TEST_CASE("raw drive: the ground truth resampled at the image times removes the OXTS packet-timing error", "[slow]") {
+    require_shared_drive();
+    const auto d = kitti::load_raw_drive(kDateDir, kDrive);
+    REQUIRE(d.oxts_times_s.size() == d.size());
+    REQUIRE(d.poses_at_image_times.size() == d.size());
+    // The packets are up to 5 ms off the images (about 3.4 ms before the first image here).
+    double max_offset = 0;
+    for (std::size_t i = 0; i < d.size(); ++i) max_offset = std::max(max_offset, std::abs(d.oxts_times_s[i] - d.times_s[i]));
+    CHECK(max_offset > 1e-3);
+    CHECK(max_offset < 6e-3);
+    // At about 12 m/s that is centimetres of position; the resampled steps follow the image
+    // clock, so consecutive steps differ far less than the packet-time steps do.
+    double sum2 = 0, jitter_packet = 0, jitter_image = 0;
+    for (std::size_t i = 0; i < d.size(); ++i)
+        sum2 += (d.poses_at_image_times[i].translation - d.poses[i].translation).squaredNorm();
+    const double rms = std::sqrt(sum2 / static_cast<double>(d.size()));
+    CHECK(rms > 0.01);
+    CHECK(rms < 0.06);
+    auto step = [](const std::vector<RigidMotion>& p, std::size_t i) { return (p[i + 1].translation - p[i].translation).norm(); };
+    for (std::size_t i = 0; i + 2 < d.size(); ++i) {
+        jitter_packet += std::abs(step(d.poses, i + 1) - step(d.poses, i));
+        jitter_image += std::abs(step(d.poses_at_image_times, i + 1) - step(d.poses_at_image_times, i));
+    }
+    INFO("mean step change: packet times " << jitter_packet / 105 << " m, image times " << jitter_image / 105 << " m");
+    CHECK(jitter_image < 0.3 * jitter_packet);
+}
+
 TEST_CASE("raw drive tracklets: 15 tracks, the tram and both cyclists move, the 12 cars are parked", "[slow]") {
     require_shared_drive();
     const auto d = kitti::load_raw_drive(kDateDir, kDrive);

@@ -461,3 +461,40 @@ TEST_CASE("pose configurations are validated", "[pose]") {
     PoseEstimate unspecified;
     CHECK(unspecified.failure_text() == "unspecified");
 }
+
+TEST_CASE("interpolate_pose and resample_poses: geodesic between samples, refusals", "[pose]") {
+    RigidMotion a, b;
+    a.translation = {1, 2, 3};
+    b.rotation = so3_exp(Eigen::Vector3d(0, 0.4, 0));
+    b.translation = {3, 2, 1};
+    const RigidMotion half = interpolate_pose(a, b, 0.5);
+    CHECK((half.translation - Eigen::Vector3d(2, 2, 2)).norm() < 1e-12);
+    CHECK((so3_log(half.rotation) - Eigen::Vector3d(0, 0.2, 0)).norm() < 1e-12);
+    CHECK((interpolate_pose(a, b, 0.0).matrix4() - a.matrix4()).norm() < 1e-12);
+    CHECK((interpolate_pose(a, b, 1.0).matrix4() - b.matrix4()).norm() < 1e-12);
+    // A constant-velocity trajectory sampled unevenly, resampled at other times: exact.
+    auto at = [](double t) {
+        RigidMotion m;
+        m.rotation = so3_exp(Eigen::Vector3d(0.01 * t, 0.1 * t, 0));
+        m.translation = Eigen::Vector3d(0.5 * t, 0, 12.0 * t);
+        return m;
+    };
+    const std::vector<double> times{0.0, 0.11, 0.21, 0.31, 0.42};
+    std::vector<RigidMotion> poses;
+    for (double t : times) poses.push_back(at(t));
+    const std::vector<double> query{-0.004, 0.103, 0.206, 0.309, 0.412, 0.43};
+    const auto out = resample_poses(times, poses, query);
+    REQUIRE(out.size() == query.size());
+    for (std::size_t i = 0; i < query.size(); ++i) {
+        INFO("query " << query[i]);
+        CHECK((out[i].translation - at(query[i]).translation).norm() < 1e-9);
+        CHECK(so3_log(out[i].rotation.transpose() * at(query[i]).rotation).norm() < 1e-6);
+    }
+    const std::vector<double> far{0.6};
+    CHECK_THROWS_WITH(resample_poses(times, poses, far), Catch::Contains("query 0") && Catch::Contains("outside"));
+    const std::vector<double> bad_times{0.0, 0.11, 0.11, 0.31, 0.42};
+    CHECK_THROWS_WITH(resample_poses(bad_times, poses, query), Catch::Contains("time 2"));
+    CHECK_THROWS_AS(resample_poses(std::span(times).first(4), poses, query), InvalidArgument);
+    const std::vector<double> nan_query{std::numeric_limits<double>::quiet_NaN()};
+    CHECK_THROWS_AS(resample_poses(times, poses, nan_query), InvalidArgument);
+}

@@ -99,6 +99,7 @@ TEST_CASE("mlpslam run tracks the shared drive in every mode", "[run][cli][real]
         CHECK(poses[5].translation.z() > 3.0);
         CHECK(poses[5].translation.z() < 7.0);
         CHECK(j["ate_rmse_m"].get<double>() < 0.2);
+        CHECK(j["ground_truth_at_image_times"]["ate_rmse_m"].get<double>() < 0.2);
     }
 }
 

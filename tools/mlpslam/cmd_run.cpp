@@ -50,9 +50,11 @@ nlohmann::json confusion_json(const ConfusionMatrix& c) {
 void report(Context& context, const RunCommandOptions& o, const kitti::StereoSequence& sequence,
             const kitti::SequenceRun& run) {
     const auto times = run.module_times();
-    std::optional<TrajectoryEvaluation> eval;
+    std::optional<TrajectoryEvaluation> eval, eval_image_time;
     if (sequence.has_ground_truth() && run.poses.size() >= 2)
         eval = evaluate_trajectory(sequence.ground_truth, run.poses, TrajectoryEvaluationOptions{});
+    if (!sequence.ground_truth_at_image_times.empty() && run.poses.size() >= 2)
+        eval_image_time = evaluate_trajectory(sequence.ground_truth_at_image_times, run.poses, TrajectoryEvaluationOptions{});
     std::size_t fallbacks = 0, fine_inliers = 0;
     for (const auto& f : run.frames) fallbacks += f.descriptor_fallback, fine_inliers += f.fine_inliers;
     const double mean_inliers =
@@ -73,6 +75,11 @@ void report(Context& context, const RunCommandOptions& o, const kitti::StereoSeq
             j["t_err_pct"] = eval->kitti ? nlohmann::json(eval->kitti->translation_pct) : nlohmann::json(nullptr);
             j["r_err_deg_per_100m"] =
                 eval->kitti ? nlohmann::json(eval->kitti->rotation_deg_per_100m) : nlohmann::json(nullptr);
+        }
+        if (eval_image_time) {
+            j["ground_truth_at_image_times"] = {{"ate_rmse_m", eval_image_time->ate_rmse_m},
+                                                {"rpe_trans_m", eval_image_time->rpe.translation_rmse_m},
+                                                {"rpe_rot_deg", eval_image_time->rpe.rotation_rmse_deg}};
         }
         if (run.score) {
             j["live_labels"] = {{"in_box", confusion_json(run.score->in_box)},
@@ -95,6 +102,9 @@ void report(Context& context, const RunCommandOptions& o, const kitti::StereoSeq
         if (eval->kitti) out << "  t_err_pct: " << eval->kitti->translation_pct;
         out << '\n';
     }
+    if (eval_image_time)
+        out << "against the ground truth at the image times: ate_rmse_m: " << eval_image_time->ate_rmse_m
+            << "  rpe_trans_m: " << eval_image_time->rpe.translation_rmse_m << '\n';
     out << "ms per frame (median / p90):\n";
     for (std::size_t m = 0; m < kitti::kRunModuleCount; ++m)
         out << "  " << kitti::kRunModuleNames[m] << ": " << times[m].median_ms << " / " << times[m].p90_ms << '\n';

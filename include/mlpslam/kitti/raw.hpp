@@ -10,6 +10,7 @@
 #include <mlpslam/kitti/odometry.hpp>
 #include <mlpslam/kitti/text.hpp>
 #include <mlpslam/limits.hpp>
+#include <mlpslam/pose/interpolation.hpp>
 
 #include <Eigen/Geometry>
 
@@ -160,9 +161,16 @@ struct RawDrive {
     std::vector<std::filesystem::path> right_images;  ///< image_01/data/*.png, sorted
     std::vector<double> times_s;         ///< image_00/timestamps.txt, seconds since the first frame
     std::vector<OxtsPacket> oxts;        ///< one per frame
-    /// T_{world<-rectified cam0} per frame, world = the rectified left camera of frame 0
-    /// (poses[0] is the identity).
+    /// oxts/timestamps.txt on the camera's clock: seconds since the first image.
+    std::vector<double> oxts_times_s;
+    /// T_{world<-rectified cam0} per frame from the frame's OXTS packet, world = the rectified
+    /// left camera of frame 0 (poses[0] is the identity). The packet's time differs from the
+    /// image's by up to 5 ms in the synced drives.
     std::vector<RigidMotion> poses;
+    /// The same trajectory resampled at the image times (resample_poses; world as `poses`, so
+    /// the first is within millimetres of, not exactly, the identity). Evaluations against it
+    /// are free of the packet-timing error (about 3 cm RMS at city speeds).
+    std::vector<RigidMotion> poses_at_image_times;
 
     /// Number of stereo frames.
     [[nodiscard]] std::size_t size() const noexcept { return left_images.size(); }
@@ -238,7 +246,8 @@ inline std::vector<std::filesystem::path> sorted_files(const std::filesystem::pa
         if (d.left_images[i].filename() != d.right_images[i].filename())
             throw DataError(d.right_images[i].string(), 0, "does not pair with " + d.left_images[i].string());
     const auto ts_path = d.drive_dir / "image_00" / "timestamps.txt";
-    d.times_s = read_raw_timestamps(ts_path);
+    RawTime first_image{};
+    d.times_s = read_raw_timestamps(ts_path, &first_image);
     if (d.times_s.size() != d.size())
         throw DataError(ts_path.string(), 0, "has " + std::to_string(d.times_s.size()) + " timestamps for " +
                                                  std::to_string(d.size()) + " images");
@@ -254,6 +263,21 @@ inline std::vector<std::filesystem::path> sorted_files(const std::filesystem::pa
     for (const auto& p : d.oxts) absolute.push_back(oxts_to_world_from_imu(p, scale) * imu_from_rect);
     const RigidMotion first_inv = absolute.front().inverse();
     for (const auto& a : absolute) d.poses.push_back(first_inv * a);
+    const auto oxts_ts_path = d.drive_dir / "oxts" / "timestamps.txt";
+    if (std::filesystem::exists(oxts_ts_path) && d.size() >= 2) {
+        RawTime first_packet{};
+        d.oxts_times_s = read_raw_timestamps(oxts_ts_path, &first_packet);
+        if (d.oxts_times_s.size() != d.size())
+            throw DataError(oxts_ts_path.string(), 0, "has " + std::to_string(d.oxts_times_s.size()) +
+                                                          " timestamps for " + std::to_string(d.size()) + " packets");
+        const double offset = first_packet.seconds_since(first_image);
+        for (double& t : d.oxts_times_s) t += offset;
+        try {
+            d.poses_at_image_times = resample_poses(d.oxts_times_s, d.poses, d.times_s);
+        } catch (const InvalidArgument& e) {
+            throw DataError(oxts_ts_path.string(), 0, std::string("cannot put the ground truth on the image times: ") + e.what());
+        }
+    }
     return d;
 }
 

@@ -29,6 +29,10 @@ struct StereoSequence {
     std::vector<std::filesystem::path> left_images;    ///< per frame
     std::vector<std::filesystem::path> right_images;   ///< per frame
     std::vector<RigidMotion> ground_truth;             ///< T_{world<-camera} per frame; empty when unknown
+    /// A raw drive's ground truth resampled at the image times (RawDrive::poses_at_image_times):
+    /// free of the OXTS packet-timing error. Empty for other sequences, whose ground truth is
+    /// already at the image times.
+    std::vector<RigidMotion> ground_truth_at_image_times;
     /// Per frame, the object boxes in the left image; empty (no frames) when the sequence has none.
     std::vector<std::vector<ObjectBox>> boxes;
     /// Per frame and box, 1 when the object truly moves (ground truth); same shape as `boxes`.
@@ -58,11 +62,13 @@ struct StereoSequence {
             v.erase(v.begin() + static_cast<std::ptrdiff_t>(end), v.end());
             v.erase(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(first));
         };
-        cut(left_images), cut(right_images), cut(ground_truth), cut(boxes), cut(box_is_moving);
+        cut(left_images), cut(right_images), cut(ground_truth), cut(ground_truth_at_image_times), cut(boxes),
+            cut(box_is_moving);
         if (objects) cut(objects->by_frame);
-        if (!ground_truth.empty()) {  // world = the first kept camera
-            const RigidMotion first_inv = ground_truth.front().inverse();
-            for (auto& p : ground_truth) p = first_inv * p;
+        for (auto* poses : {&ground_truth, &ground_truth_at_image_times}) {
+            if (poses->empty()) continue;  // world = the first kept camera
+            const RigidMotion first_inv = poses->front().inverse();
+            for (auto& p : *poses) p = first_inv * p;
         }
     }
 };
@@ -92,6 +98,7 @@ inline void boxes_from_objects(const std::vector<FrameObject>& objects, std::vec
     s.left_images = d.left_images;
     s.right_images = d.right_images;
     s.ground_truth = d.poses;
+    s.ground_truth_at_image_times = d.poses_at_image_times;
     if (with_objects) {
         s.objects = load_drive_objects(d);
         s.boxes.resize(d.size());

@@ -192,11 +192,24 @@ inline void require_increasing_times(std::span<const double> times_s, std::span<
     return mlpslam::read_kitti_poses(path);
 }
 
+/// One raw timestamp as a day count and the second of that day (an absolute second count would
+/// keep only microseconds in a double).
+struct RawTime {
+    double day = 0;
+    double second_of_day = 0;
+    /// Seconds from `origin` to this time.
+    [[nodiscard]] double seconds_since(const RawTime& origin) const noexcept {
+        return (day - origin.day) * 86400.0 + (second_of_day - origin.second_of_day);
+    }
+};
+
 /// Parses KITTI raw timestamps ("YYYY-MM-DD HH:MM:SS.fffffffff" per line) as seconds since the
-/// first one (the first is 0). Date changes are honoured through the day count.
+/// first one (the first is 0); `first`, when given, receives the first line's time, so that two
+/// files (camera and OXTS) can be put on one clock. Date changes are honoured through the day count.
 /// @throws DataError naming `name` and the line for a malformed line, a time that does not
 /// strictly increase, or more than limits::kMaxFrames lines.
-[[nodiscard]] inline std::vector<double> parse_raw_timestamps(std::istream& in, const std::string& name) {
+[[nodiscard]] inline std::vector<double> parse_raw_timestamps(std::istream& in, const std::string& name,
+                                                              RawTime* first_time = nullptr) {
     std::vector<double> seconds;
     std::vector<std::size_t> lines;
     LineReader reader(in, name);
@@ -233,7 +246,10 @@ inline void require_increasing_times(std::span<const double> times_s, std::span<
         const double second_of_day = h * 3600.0 + mi * 60.0 + s;
         // Relative to the first line's day before adding the seconds: an absolute count
         // (6e10 s since year 0) would keep only microseconds.
-        if (seconds.empty()) first_day = days, first = second_of_day;
+        if (seconds.empty()) {
+            first_day = days, first = second_of_day;
+            if (first_time) *first_time = RawTime{days, second_of_day};
+        }
         seconds.push_back((days - first_day) * 86400.0 + (second_of_day - first));
         lines.push_back(line_no);
     }
@@ -242,9 +258,10 @@ inline void require_increasing_times(std::span<const double> times_s, std::span<
 }
 
 /// Reads KITTI raw timestamps (see parse_raw_timestamps).
-[[nodiscard]] inline std::vector<double> read_raw_timestamps(const std::filesystem::path& path) {
+[[nodiscard]] inline std::vector<double> read_raw_timestamps(const std::filesystem::path& path,
+                                                             RawTime* first_time = nullptr) {
     std::ifstream in = open_text_file(path, "timestamps file");
-    return parse_raw_timestamps(in, path.string());
+    return parse_raw_timestamps(in, path.string(), first_time);
 }
 
 }  // namespace mlpslam::kitti
