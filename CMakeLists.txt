@@ -13,6 +13,7 @@ option(MLPSLAM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${MLPSLAM_
 option(MLPSLAM_BUILD_TOOLS "Build the mlpslam command line and the examples (needs OpenCV)" ${MLPSLAM_TOP_LEVEL})
 option(MLPSLAM_INSTALL "Generate the install and export rules" ${MLPSLAM_TOP_LEVEL})
 option(MLPSLAM_SANITIZE "Build the project's own targets with ASan and UBSan" OFF)
+option(MLPSLAM_WITH_CERES "Build the optional mlpslam::ceres part (local bundle adjustment) when Ceres is found" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 
@@ -31,11 +32,19 @@ mlpslam_files_needing(MLPSLAM_LIBSVM_HEADERS BASE_DIR ${PROJECT_SOURCE_DIR}/incl
 file(GLOB_RECURSE MLPSLAM_OPENCV_DIR_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/mlpslam/opencv/*.hpp)
 list(APPEND MLPSLAM_OPENCV_HEADERS ${MLPSLAM_OPENCV_DIR_HEADERS})
 list(REMOVE_DUPLICATES MLPSLAM_OPENCV_HEADERS)
+# The Ceres part: every header that includes <ceres/...> (directly or through another), and
+# everything under ceres/.
+mlpslam_files_needing(MLPSLAM_CERES_HEADERS BASE_DIR ${PROJECT_SOURCE_DIR}/include
+                      MARKER "^ceres/" FILES ${MLPSLAM_ALL_HEADERS})
+file(GLOB_RECURSE MLPSLAM_CERES_DIR_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/mlpslam/ceres/*.hpp)
+list(APPEND MLPSLAM_CERES_HEADERS ${MLPSLAM_CERES_DIR_HEADERS})
+list(REMOVE_DUPLICATES MLPSLAM_CERES_HEADERS)
 set(MLPSLAM_CORE_HEADERS ${MLPSLAM_ALL_HEADERS})
-list(REMOVE_ITEM MLPSLAM_CORE_HEADERS ${MLPSLAM_OPENCV_HEADERS} ${MLPSLAM_LIBSVM_HEADERS})
+list(REMOVE_ITEM MLPSLAM_CORE_HEADERS ${MLPSLAM_OPENCV_HEADERS} ${MLPSLAM_LIBSVM_HEADERS} ${MLPSLAM_CERES_HEADERS})
 list(REMOVE_ITEM MLPSLAM_LIBSVM_HEADERS ${MLPSLAM_OPENCV_HEADERS})
+list(REMOVE_ITEM MLPSLAM_CERES_HEADERS ${MLPSLAM_OPENCV_HEADERS})
 # The include names of the optional headers (the tests and benchmarks are sorted by them).
-foreach(part OPENCV LIBSVM)
+foreach(part OPENCV LIBSVM CERES)
   set(MLPSLAM_${part}_HEADER_NAMES)
   foreach(h IN LISTS MLPSLAM_${part}_HEADERS)
     file(RELATIVE_PATH name ${PROJECT_SOURCE_DIR}/include ${h})
@@ -86,6 +95,28 @@ else()
   message(STATUS "mlpslam: libsvm not found: no mlpslam::libsvm")
 endif()
 
+# ---- the Ceres part: local bundle adjustment, mlpslam/ceres/ (optional) ---------------------------
+# Debian's libceres-dev exports Ceres::ceres (static, with glog, SuiteSparse, CXSparse and LAPACK).
+set(MLPSLAM_HAVE_CERES OFF)
+if(MLPSLAM_WITH_CERES)
+  find_package(Ceres QUIET)
+  if(TARGET Ceres::ceres)
+    set(MLPSLAM_HAVE_CERES ON)
+  else()
+    message(STATUS "mlpslam: Ceres not found: no mlpslam::ceres (apt-get install libceres-dev)")
+  endif()
+else()
+  message(STATUS "mlpslam: MLPSLAM_WITH_CERES is OFF: no mlpslam::ceres")
+endif()
+if(MLPSLAM_HAVE_CERES)
+  add_library(mlpslam_ceres INTERFACE)
+  add_library(mlpslam::ceres ALIAS mlpslam_ceres)
+  set_target_properties(mlpslam_ceres PROPERTIES EXPORT_NAME ceres)
+  target_sources(mlpslam_ceres INTERFACE FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR}/include
+                                         FILES ${MLPSLAM_CERES_HEADERS})
+  target_link_libraries(mlpslam_ceres INTERFACE mlpslam Ceres::ceres)
+endif()
+
 # ---- the project's own targets ---------------------------------------------------------------
 if(MLPSLAM_BUILD_TESTS OR MLPSLAM_BUILD_BENCHMARKS OR MLPSLAM_BUILD_TOOLS)
   include(mlpslamDevelopment)
@@ -124,6 +155,10 @@ if(MLPSLAM_INSTALL)
   if(TARGET mlpslam_libsvm)
     install(TARGETS mlpslam_libsvm EXPORT mlpslamLibsvmTargets FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
     install(EXPORT mlpslamLibsvmTargets NAMESPACE mlpslam:: DESTINATION ${MLPSLAM_CMAKE_DIR})
+  endif()
+  if(TARGET mlpslam_ceres)
+    install(TARGETS mlpslam_ceres EXPORT mlpslamCeresTargets FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+    install(EXPORT mlpslamCeresTargets NAMESPACE mlpslam:: DESTINATION ${MLPSLAM_CMAKE_DIR})
   endif()
   configure_package_config_file(cmake/mlpslamConfig.cmake.in ${PROJECT_BINARY_DIR}/mlpslamConfig.cmake
                                 INSTALL_DESTINATION ${MLPSLAM_CMAKE_DIR})

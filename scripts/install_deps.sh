@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev                                   # the core
   libopencv-core-dev libopencv-imgproc-dev        # frontend and tools
   libopencv-features2d-dev libopencv-imgcodecs-dev
+  libceres-dev                                    # mlpslam::ceres: local bundle adjustment
   catch2 libbenchmark-dev                         # tests, benchmarks
   libsvm-dev libpugixml-dev nlohmann-json3-dev libcli11-dev   # tools
   python3 python3-matplotlib python3-numpy        # plot scripts

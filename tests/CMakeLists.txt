@@ -1,6 +1,8 @@
-# Two Catch2 executables, each test file compiled once:
-#   mlpslam_core_tests  the files that need only the core (Eigen) and Catch2: always built;
-#   mlpslam_tests       the rest (OpenCV, KITTI, libsvm, the command line): built with OpenCV.
+# Catch2 executables, each test file compiled once:
+#   mlpslam_core_tests   the files that need only the core (Eigen) and Catch2: always built;
+#   mlpslam_ceres_tests  the files that need the Ceres part (mlpslam/ceres/) but not OpenCV: built with Ceres;
+#   mlpslam_tests        the rest (OpenCV, KITTI, libsvm, the command line): built with OpenCV (and
+#                        linked with mlpslam::ceres when one of its files needs Ceres too).
 # A file is sorted by its #include lines (cmake/mlpslamHeaderParts.cmake). ctest lists each test case.
 find_package(Catch2 2 REQUIRED)
 include(Catch)
@@ -13,9 +15,29 @@ mlpslam_files_needing(MLPSLAM_FULL_TEST_FILES BASE_DIR ${CMAKE_CURRENT_SOURCE_DI
                       FILES ${MLPSLAM_TEST_SOURCES} ${MLPSLAM_TEST_HEADERS})
 set(MLPSLAM_FULL_TEST_SOURCES ${MLPSLAM_FULL_TEST_FILES})
 list(FILTER MLPSLAM_FULL_TEST_SOURCES INCLUDE REGEX "\\.cpp$")
+mlpslam_files_needing(MLPSLAM_CERES_TEST_FILES BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR} MARKER "^ceres/"
+                      KNOWN ${MLPSLAM_CERES_HEADER_NAMES} FILES ${MLPSLAM_TEST_SOURCES} ${MLPSLAM_TEST_HEADERS})
+list(FILTER MLPSLAM_CERES_TEST_FILES INCLUDE REGEX "\\.cpp$")
 set(MLPSLAM_CORE_TEST_SOURCES ${MLPSLAM_TEST_SOURCES})
-if(MLPSLAM_FULL_TEST_SOURCES)
-  list(REMOVE_ITEM MLPSLAM_CORE_TEST_SOURCES ${MLPSLAM_FULL_TEST_SOURCES})
+if(MLPSLAM_FULL_TEST_SOURCES OR MLPSLAM_CERES_TEST_FILES)
+  list(REMOVE_ITEM MLPSLAM_CORE_TEST_SOURCES ${MLPSLAM_FULL_TEST_SOURCES} ${MLPSLAM_CERES_TEST_FILES})
+endif()
+# Ceres-only files get their own executable; files needing both stay in mlpslam_tests.
+set(MLPSLAM_CERES_TEST_SOURCES ${MLPSLAM_CERES_TEST_FILES})
+set(MLPSLAM_FULL_CERES_TEST_SOURCES ${MLPSLAM_CERES_TEST_FILES})
+if(MLPSLAM_FULL_TEST_SOURCES AND MLPSLAM_CERES_TEST_SOURCES)
+  list(REMOVE_ITEM MLPSLAM_CERES_TEST_SOURCES ${MLPSLAM_FULL_TEST_SOURCES})
+endif()
+if(MLPSLAM_CERES_TEST_SOURCES AND MLPSLAM_FULL_CERES_TEST_SOURCES)
+  list(REMOVE_ITEM MLPSLAM_FULL_CERES_TEST_SOURCES ${MLPSLAM_CERES_TEST_SOURCES})
+endif()
+if(NOT MLPSLAM_HAVE_CERES AND MLPSLAM_CERES_TEST_FILES)
+  if(MLPSLAM_FULL_CERES_TEST_SOURCES)
+    list(REMOVE_ITEM MLPSLAM_FULL_TEST_SOURCES ${MLPSLAM_FULL_CERES_TEST_SOURCES})
+  endif()
+  list(TRANSFORM MLPSLAM_CERES_TEST_FILES REPLACE ".*/" "" OUTPUT_VARIABLE _names)
+  list(JOIN _names " " _names)
+  message(STATUS "mlpslam: Ceres not found: skipping ${_names}")
 endif()
 # Only the core test files whose name matches this regex (the configure-without-OpenCV check
 # below builds one file this way; empty: all of them).
@@ -33,12 +55,22 @@ target_link_libraries(mlpslam_core_tests PRIVATE mlpslam_test_main mlpslam mlpsl
 target_include_directories(mlpslam_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set(MLPSLAM_TEST_TARGETS mlpslam_core_tests)
 
+if(MLPSLAM_HAVE_CERES AND MLPSLAM_CERES_TEST_SOURCES)
+  add_executable(mlpslam_ceres_tests ${MLPSLAM_CERES_TEST_SOURCES})
+  target_link_libraries(mlpslam_ceres_tests PRIVATE mlpslam_test_main mlpslam::ceres mlpslam_development Catch2::Catch2)
+  target_include_directories(mlpslam_ceres_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  list(APPEND MLPSLAM_TEST_TARGETS mlpslam_ceres_tests)
+endif()
+
 if(MLPSLAM_HAVE_OPENCV)
   add_executable(mlpslam_tests ${MLPSLAM_FULL_TEST_SOURCES})
   target_link_libraries(mlpslam_tests PRIVATE mlpslam_test_main mlpslam_cli Catch2::Catch2)
   target_include_directories(mlpslam_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(mlpslam_tests PRIVATE MLPSLAM_CLI_PATH="$<TARGET_FILE:mlpslam_cli_main>")
   add_dependencies(mlpslam_tests mlpslam_cli_main)
+  if(MLPSLAM_HAVE_CERES AND MLPSLAM_FULL_CERES_TEST_SOURCES)
+    target_link_libraries(mlpslam_tests PRIVATE mlpslam::ceres)
+  endif()
   list(APPEND MLPSLAM_TEST_TARGETS mlpslam_tests)
 else()
   list(TRANSFORM MLPSLAM_FULL_TEST_SOURCES REPLACE ".*/" "" OUTPUT_VARIABLE _names)
@@ -76,7 +108,7 @@ add_test(NAME core_headers_need_only_eigen
                  -I${PROJECT_SOURCE_DIR}/include -I${EIGEN3_INCLUDE_DIR}
                  ${CMAKE_CURRENT_SOURCE_DIR}/consumer/only_eigen.cpp)
 
-# A configure with OpenCV off succeeds, says what it skips, generates no target that needs OpenCV,
+# A configure with OpenCV and Ceres off succeeds, says what it skips, generates no target that needs them,
 # and builds and runs a core test executable from one test file (test_depth_filter.cpp, through the
 # umbrella header) at -O0: the full build of every core test file is mlpslam_core_tests above.
 add_test(NAME core_tests_configure_without_opencv
@@ -88,5 +120,6 @@ set_tests_properties(core_tests_configure_without_opencv PROPERTIES TIMEOUT 600)
 add_test(NAME installed_package_find_package
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
                  -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer -DGENERATOR=${CMAKE_GENERATOR}
+                 -DEXPECT_CERES=${MLPSLAM_HAVE_CERES}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 set_tests_properties(installed_package_find_package PROPERTIES TIMEOUT 600)

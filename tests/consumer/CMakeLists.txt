@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.23)
 project(mlpslam_consumer LANGUAGES CXX)
-find_package(mlpslam 0.1 REQUIRED OPTIONAL_COMPONENTS opencv libsvm)
+find_package(mlpslam 0.1 REQUIRED OPTIONAL_COMPONENTS opencv libsvm ceres)
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE mlpslam::mlpslam)
 # The optional part, as a consumer would use it: only when the package found OpenCV.
@@ -8,4 +8,9 @@ if(TARGET mlpslam::opencv)
   add_executable(consumer_opencv main_opencv.cpp)
   target_link_libraries(consumer_opencv PRIVATE mlpslam::opencv)
 endif()
-message(STATUS "mlpslam_opencv_FOUND=${mlpslam_opencv_FOUND} mlpslam_libsvm_FOUND=${mlpslam_libsvm_FOUND}")
+if(TARGET mlpslam::ceres)
+  add_executable(consumer_ceres main_ceres.cpp)
+  target_link_libraries(consumer_ceres PRIVATE mlpslam::ceres)
+endif()
+message(STATUS "mlpslam_opencv_FOUND=${mlpslam_opencv_FOUND} mlpslam_libsvm_FOUND=${mlpslam_libsvm_FOUND} "
+               "mlpslam_ceres_FOUND=${mlpslam_ceres_FOUND}")
