@@ -1,11 +1,13 @@
 // Latency of CeresLocalBundleAdjuster on a local-BA window the size of ORB-SLAM2's on KITTI:
-// 10 keyframes along a street (3 fixed anchors), 1,500 points, about 6,000 stereo and mono
+// 10 keyframes along a street (3 fixed anchors), 1,500 points, 6,279 stereo and mono
 // observations with 1 px noise (times 1.2^octave) and 5 % gross outliers, free poses 10 cm /
 // 0.01 rad and points 10 cm off (tests/bundle_scene.hpp, seed 2026). One adjust = both passes
 // (5 + 10 iterations at most), one thread.
 //
 // BM_LocalBa/SPARSE_SCHUR, /DENSE_SCHUR, /ITERATIVE_SCHUR: the three Schur solvers (points
-// eliminated first). Counters: ms_per_adjust (median thread CPU time of one adjust), the problem's
+// eliminated first), stereo residuals split into 2-row blocks (the default).
+// BM_LocalBa/SPARSE_SCHUR_3row: SPARSE_SCHUR with split_stereo_residuals = false (one 3-row block
+// per stereo observation, ceres::HuberLoss; Ceres' dynamic-size Schur eliminator). Counters: ms_per_adjust (median thread CPU time of one adjust), the problem's
 // size, the iterations and outliers of the last adjust, and x_sparse_schur = this row's median /
 // SPARSE_SCHUR's median, the latter timed again inside the same benchmark (median of 5), so the
 // ratio is measured in this run even when the rows are run alone.
@@ -33,7 +35,7 @@ const test::BundleScene& scene() {
         o.keyframes = 10;
         o.fixed_keyframes = 3;
         o.points = 1500;
-        o.observe_probability = 0.5;
+        o.observe_probability = 0.42;
         o.outlier_fraction = 0.05;
         return test::make_bundle_scene(rng, o);
     }();
@@ -60,9 +62,10 @@ double median_adjust_ms(CeresLocalBundleAdjuster& adjuster, int repeats) {
     return t[t.size() / 2];
 }
 
-void BM_LocalBa(benchmark::State& state, ceres::LinearSolverType solver) {
+void BM_LocalBa(benchmark::State& state, ceres::LinearSolverType solver, bool split = true) {
     CeresLocalBaConfig config;
     config.linear_solver = solver;
+    config.split_stereo_residuals = split;
     CeresLocalBundleAdjuster adjuster(config);
     std::vector<double> ms;
     BundleResult last;
@@ -96,4 +99,5 @@ void BM_LocalBa(benchmark::State& state, ceres::LinearSolverType solver) {
 BENCHMARK_CAPTURE(BM_LocalBa, SPARSE_SCHUR, ceres::SPARSE_SCHUR)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LocalBa, DENSE_SCHUR, ceres::DENSE_SCHUR)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LocalBa, ITERATIVE_SCHUR, ceres::ITERATIVE_SCHUR)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LocalBa, SPARSE_SCHUR_3row, ceres::SPARSE_SCHUR, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -145,7 +145,7 @@ inline PoseErrors pose_errors(const std::vector<RigidMotion>& estimate, const st
         const RigidMotion error = estimate[k] * truth[k].inverse();
         const Eigen::Vector3d centre_error = estimate[k].inverse().translation - truth[k].inverse().translation;
         e.translation_m = std::max(e.translation_m, centre_error.norm());
-        e.rotation_rad = std::max(e.rotation_rad, error.rotation_angle_rad());
+        e.rotation_rad = std::max(e.rotation_rad, so3_log(error.rotation).norm());  // accurate near 0, unlike acos
     }
     return e;
 }

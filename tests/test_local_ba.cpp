@@ -132,7 +132,7 @@ TEST_CASE("ReprojectionCost: Jacobians through the manifold match pose/residuals
         Eigen::Matrix<double, 12, 6, Eigen::RowMajor> plus_j;
         manifold.PlusJacobian(block, plus_j.data());
 
-        Eigen::Vector3d r;
+        Eigen::Vector3d r = Eigen::Vector3d::Zero();
         Eigen::Matrix<double, 3, 12, Eigen::RowMajor> jp;
         Eigen::Matrix<double, 3, 3, Eigen::RowMajor> jx;
         double* jacobians[2] = {jp.data(), jx.data()};
@@ -151,14 +151,14 @@ TEST_CASE("ReprojectionCost: Jacobians through the manifold match pose/residuals
             pm[c] -= h;
             const double* par_p[2] = {block, pp};
             const double* par_m[2] = {block, pm};
-            Eigen::Vector3d rp, rm;
-            stereo.Evaluate(par_p, rp.data(), nullptr);
-            stereo.Evaluate(par_m, rm.data(), nullptr);
+            Eigen::Vector3d rp = Eigen::Vector3d::Zero(), rm = Eigen::Vector3d::Zero();
+            REQUIRE(stereo.Evaluate(par_p, rp.data(), nullptr));
+            REQUIRE(stereo.Evaluate(par_m, rm.data(), nullptr));
             const Eigen::Vector3d numeric = (rp - rm) / (2 * h);
             for (int k = 0; k < 3; ++k) CHECK(jx(k, c) == Approx(numeric(k)).margin(1e-5));
         }
 
-        Eigen::Vector2d rm2;
+        Eigen::Vector2d rm2 = Eigen::Vector2d::Zero();
         Eigen::Matrix<double, 2, 12, Eigen::RowMajor> jpm;
         Eigen::Matrix<double, 2, 3, Eigen::RowMajor> jxm;
         double* jacobians_mono[2] = {jpm.data(), jxm.data()};
@@ -168,6 +168,30 @@ TEST_CASE("ReprojectionCost: Jacobians through the manifold match pose/residuals
         CHECK((tangent_mono - sqrt_information * expected_j.topRows<2>()).cwiseAbs().maxCoeff() <
               1e-9 * expected_j.cwiseAbs().maxCoeff());
         CHECK((jxm - jx.topRows<2>()).cwiseAbs().maxCoeff() < 1e-12);
+        // The two 2-row halves carry the same rows and Jacobians, plus a zero row, and the whole chi2.
+        StereoHalfCost<0> uv;
+        StereoHalfCost<1> right;
+        uv.set(camera, u, v, ur, sqrt_information);
+        right.set(camera, u, v, ur, sqrt_information);
+        Eigen::Vector2d r0 = Eigen::Vector2d::Zero(), r1 = Eigen::Vector2d::Zero();
+        Eigen::Matrix<double, 2, 12, Eigen::RowMajor> jp0, jp1;
+        Eigen::Matrix<double, 2, 3, Eigen::RowMajor> jx0, jx1;
+        double* j0[2] = {jp0.data(), jx0.data()};
+        double* j1[2] = {jp1.data(), jx1.data()};
+        REQUIRE(uv.Evaluate(parameters, r0.data(), j0));
+        REQUIRE(right.Evaluate(parameters, r1.data(), j1));
+        CHECK(r0 == r.head<2>());
+        CHECK(r1(0) == r(2));
+        CHECK(r1(1) == 0.0);
+        const double scale = jp.cwiseAbs().maxCoeff() + jx.cwiseAbs().maxCoeff();
+        CHECK((jp0 - jp.topRows<2>()).cwiseAbs().maxCoeff() <= 1e-14 * scale);
+        CHECK((jx0 - jx.topRows<2>()).cwiseAbs().maxCoeff() <= 1e-14 * scale);
+        CHECK((jp1.row(0) - jp.row(2)).cwiseAbs().maxCoeff() <= 1e-14 * scale);
+        CHECK((jx1.row(0) - jx.row(2)).cwiseAbs().maxCoeff() <= 1e-14 * scale);
+        CHECK(jp1.row(1).isZero(0.0));
+        CHECK(jx1.row(1).isZero(0.0));
+        CHECK(*uv.chi2_slot() == Approx(r.squaredNorm()));
+        CHECK(*right.chi2_slot() == Approx(r.squaredNorm()));
         // Only the point block wanted (a constant pose): no write to the pose Jacobian.
         double* only_point[2] = {nullptr, jx.data()};
         CHECK(stereo.Evaluate(parameters, r.data(), only_point));
@@ -434,4 +458,49 @@ TEST_CASE("CeresLocalBundleAdjuster: the three Schur solvers agree", "[local_ba]
     CHECK(sparse_vs_dense.rotation_rad < 1e-7);
     const auto sparse_vs_iterative = pose_errors(solved[2].keyframe_poses, solved[0].keyframe_poses);
     CHECK(sparse_vs_iterative.translation_m < 5e-3);
+}
+
+TEST_CASE("Split stereo residuals with JointHuberLoss equal one 3-row block with ceres::HuberLoss", "[local_ba]") {
+    // The loss itself: the halves' rho[0] add up to Huber(s), both scaled by Huber'(s).
+    const double delta = std::sqrt(kChi2Stereo95);
+    const ceres::HuberLoss huber(delta);
+    for (const double s : {0.0, 1.0, 7.0, 7.815, 8.0, 50.0, 1e6}) {
+        const double slot = s;
+        JointHuberLoss a, b;
+        a.set(&slot, delta);
+        b.set(&slot, delta);
+        double ra[3], rb[3], rh[3];
+        a.Evaluate(0.3 * s, ra);
+        b.Evaluate(0.7 * s, rb);
+        huber.Evaluate(s, rh);
+        INFO("s = " << s);
+        CHECK(ra[0] + rb[0] == Approx(rh[0]).margin(1e-12));
+        CHECK(ra[1] == Approx(rh[1]));
+        CHECK(rb[1] == Approx(rh[1]));
+        CHECK(rh[2] <= 0.0);  // so Ceres' Corrector uses no curvature term for either
+    }
+    // The whole adjustment, Huber active (outliers) in the first pass.
+    Rng rng(8);
+    BundleSceneOptions options;
+    options.outlier_fraction = 0.1;
+    options.mono_point_fraction = 0.2;
+    const BundleScene scene = make_bundle_scene(rng, options);
+    BundleProblem split = scene.problem, joint = scene.problem;
+    CeresLocalBaConfig config;
+    REQUIRE(config.split_stereo_residuals);
+    const BundleResult rs = CeresLocalBundleAdjuster(config).adjust(split);
+    config.split_stereo_residuals = false;
+    const BundleResult rj = CeresLocalBundleAdjuster(config).adjust(joint);
+    REQUIRE(rs.ok);
+    REQUIRE(rj.ok);
+    CHECK(rs.observation_inlier == rj.observation_inlier);
+    CHECK(rs.iterations == rj.iterations);
+    CHECK(rs.final_cost == Approx(rj.final_cost).epsilon(1e-9));
+    const auto difference = pose_errors(split.keyframe_poses, joint.keyframe_poses);
+    CHECK(difference.translation_m < 1e-8);
+    CHECK(difference.rotation_rad < 1e-9);
+    double worst_point_m = 0;
+    for (std::size_t p = 0; p < split.points_world.size(); ++p)
+        worst_point_m = std::max(worst_point_m, (split.points_world[p] - joint.points_world[p]).norm());
+    CHECK(worst_point_m < 1e-6);
 }

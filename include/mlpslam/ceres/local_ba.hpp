@@ -9,6 +9,7 @@
 
 #include <mlpslam/camera.hpp>
 #include <mlpslam/ceres/bundle_check.hpp>
+#include <mlpslam/ceres/local_ba_config.hpp>
 #include <mlpslam/ceres/reprojection_cost.hpp>
 #include <mlpslam/ceres/se3_manifold.hpp>
 #include <mlpslam/error.hpp>
@@ -37,63 +38,6 @@
 #include <vector>
 
 namespace mlpslam {
-
-/// Settings of CeresLocalBundleAdjuster. Defaults are ORB-SLAM2's LocalBundleAdjustment.
-struct CeresLocalBaConfig {
-    int first_pass_iterations = 5;    ///< Levenberg-Marquardt iterations with Huber (at most)
-    int second_pass_iterations = 10;  ///< without the outliers, without Huber; 0 skips the pass
-    double chi2_stereo = kChi2Stereo95;  ///< stereo outlier threshold (3 dof, 95 %)
-    double chi2_mono = kChi2Mono95;      ///< mono outlier threshold (2 dof, 95 %)
-    double huber_delta_stereo = std::sqrt(kChi2Stereo95);  ///< Huber width on sqrt(chi2), stereo
-    double huber_delta_mono = std::sqrt(kChi2Mono95);      ///< Huber width on sqrt(chi2), mono
-    bool huber_in_second_pass = false;  ///< ORB-SLAM2 removes the kernel for the second pass
-    /// A point closer than this to a camera (or behind it) is an outlier there; observations
-    /// already so at the start stay out of both passes. As PoseOptimizerConfig::min_moved_depth_m.
-    double min_depth_m = 1e-3;
-    /// SPARSE_SCHUR (default), DENSE_SCHUR or ITERATIVE_SCHUR (with the SCHUR_JACOBI
-    /// preconditioner); every one eliminates the points first.
-    ceres::LinearSolverType linear_solver = ceres::SPARSE_SCHUR;
-    int num_threads = 1;  ///< Ceres' threads for evaluation and linear algebra
-
-    /// @throws InvalidArgument naming the first bad setting.
-    void validate() const {
-        auto require = [](bool ok, const char* what) {
-            if (!ok) throw InvalidArgument(std::string("CeresLocalBaConfig: ") + what);
-        };
-        require(first_pass_iterations >= 1 && second_pass_iterations >= 0,
-                "first_pass_iterations >= 1 and second_pass_iterations >= 0");
-        require(chi2_stereo > 0 && chi2_mono > 0 && std::isfinite(chi2_stereo) && std::isfinite(chi2_mono),
-                "chi2 thresholds must be finite and positive");
-        require(huber_delta_stereo > 0 && huber_delta_mono > 0 && std::isfinite(huber_delta_stereo) &&
-                    std::isfinite(huber_delta_mono),
-                "Huber widths must be finite and positive");
-        require(min_depth_m >= 0 && std::isfinite(min_depth_m), "min_depth_m must be finite and >= 0");
-        require(linear_solver == ceres::SPARSE_SCHUR || linear_solver == ceres::DENSE_SCHUR ||
-                    linear_solver == ceres::ITERATIVE_SCHUR,
-                "linear_solver must be SPARSE_SCHUR, DENSE_SCHUR or ITERATIVE_SCHUR");
-        require(num_threads >= 1, "num_threads must be >= 1");
-    }
-};
-
-/// What one Ceres pass did.
-struct CeresBaPassReport {
-    bool ran = false;
-    ceres::TerminationType termination = ceres::FAILURE;
-    std::size_t observations = 0;  ///< residual blocks in the pass
-    std::size_t iterations = 0;    ///< successful + unsuccessful LM steps
-    double initial_cost = 0;       ///< Ceres' cost (1/2 sum of rho(chi2)) before and after the pass
-    double final_cost = 0;
-    double solve_ms = 0;           ///< building the Ceres problem and solving it
-    std::string message;           ///< Ceres' own summary message
-};
-
-/// Diagnostics of the last CeresLocalBundleAdjuster::adjust (not needed to use the result).
-struct CeresLocalBaReport {
-    std::array<CeresBaPassReport, 2> passes{};
-    std::size_t behind_at_start = 0;             ///< observations left out of both passes
-    std::size_t outliers_after_first_pass = 0;   ///< observations left out of the second pass
-    std::size_t final_outliers = 0;              ///< observation_inlier == 0 at the end
-};
 
 /// Local bundle adjustment on Ceres (satisfies LocalBundleAdjuster). Poses are 12-double blocks
 /// on LeftSe3Manifold (the pose solver's left twist), points 3-double blocks; keyframes with
@@ -159,6 +103,9 @@ private:
     std::vector<double> information_;       // per observation
     std::vector<std::uint32_t> cost_index_;  // observation -> index into the stereo or mono costs
     std::vector<StereoReprojectionCost> stereo_costs_;
+    std::vector<StereoHalfCost<0>> stereo_uv_costs_;
+    std::vector<StereoHalfCost<1>> stereo_right_costs_;
+    std::vector<JointHuberLoss> stereo_half_losses_;  // 2 per stereo observation: (u, v), then (u_R, 0)
     std::vector<MonoReprojectionCost> mono_costs_;
     std::vector<std::uint8_t> first_pass_;   // per observation
     std::vector<std::uint8_t> second_pass_;  // per observation
@@ -235,8 +182,14 @@ inline bool CeresLocalBundleAdjuster::run_pass(const BundleProblem& problem, std
     for (std::size_t i = 0; i < use.size(); ++i) {
         if (use[i] == 0) continue;
         const BundleObservation& o = problem.observations[i];
-        if (o.is_stereo())
-            solver_problem.AddResidualBlock(&stereo_costs_[cost_index_[i]], huber ? huber_stereo_.get() : nullptr,
+        const std::size_t c = cost_index_[i];
+        if (o.is_stereo() && config_.split_stereo_residuals) {
+            solver_problem.AddResidualBlock(&stereo_uv_costs_[c], huber ? &stereo_half_losses_[2 * c] : nullptr,
+                                            pose_block(o.keyframe), point_block(o.point));
+            solver_problem.AddResidualBlock(&stereo_right_costs_[c], huber ? &stereo_half_losses_[2 * c + 1] : nullptr,
+                                            pose_block(o.keyframe), point_block(o.point));
+        } else if (o.is_stereo())
+            solver_problem.AddResidualBlock(&stereo_costs_[c], huber ? huber_stereo_.get() : nullptr,
                                             pose_block(o.keyframe), point_block(o.point));
         else
             solver_problem.AddResidualBlock(&mono_costs_[cost_index_[i]], huber ? huber_mono_.get() : nullptr,
@@ -297,16 +250,28 @@ inline BundleResult CeresLocalBundleAdjuster::adjust(BundleProblem& problem) {
     std::size_t stereo = 0, mono = 0;
     for (std::size_t i = 0; i < n; ++i) cost_index_[i] = static_cast<std::uint32_t>(
                                             problem.observations[i].is_stereo() ? stereo++ : mono++);
-    if (stereo_costs_.size() < stereo) stereo_costs_ = std::vector<StereoReprojectionCost>(stereo);
+    if (config_.split_stereo_residuals && stereo_uv_costs_.size() < stereo) {
+        stereo_uv_costs_ = std::vector<StereoHalfCost<0>>(stereo);
+        stereo_right_costs_ = std::vector<StereoHalfCost<1>>(stereo);
+        stereo_half_losses_ = std::vector<JointHuberLoss>(2 * stereo);
+    }
+    if (!config_.split_stereo_residuals && stereo_costs_.size() < stereo)
+        stereo_costs_ = std::vector<StereoReprojectionCost>(stereo);
     if (mono_costs_.size() < mono) mono_costs_ = std::vector<MonoReprojectionCost>(mono);
     for (std::size_t i = 0; i < n; ++i) {
         const BundleObservation& o = problem.observations[i];
         information_[i] = octave_information(o.octave);
         const double sqrt_information = std::sqrt(information_[i]);
-        if (o.is_stereo())
-            stereo_costs_[cost_index_[i]].set(problem.camera, o.u, o.v, o.right_u, sqrt_information);
+        const std::size_t c = cost_index_[i];
+        if (o.is_stereo() && config_.split_stereo_residuals) {
+            stereo_uv_costs_[c].set(problem.camera, o.u, o.v, o.right_u, sqrt_information);
+            stereo_right_costs_[c].set(problem.camera, o.u, o.v, o.right_u, sqrt_information);
+            stereo_half_losses_[2 * c].set(stereo_uv_costs_[c].chi2_slot(), config_.huber_delta_stereo);
+            stereo_half_losses_[2 * c + 1].set(stereo_right_costs_[c].chi2_slot(), config_.huber_delta_stereo);
+        } else if (o.is_stereo())
+            stereo_costs_[c].set(problem.camera, o.u, o.v, o.right_u, sqrt_information);
         else
-            mono_costs_[cost_index_[i]].set(problem.camera, o.u, o.v, 0.0, sqrt_information);
+            mono_costs_[c].set(problem.camera, o.u, o.v, 0.0, sqrt_information);
     }
 
     // Pass 1: every observation whose point is in front of its camera, with Huber.
