@@ -401,6 +401,7 @@ TEST_CASE("CeresLocalBaConfig::validate names the bad setting", "[local_ba]") {
     bad([](CeresLocalBaConfig& c) { c.min_depth_m = -1; }, "min_depth_m");
     bad([](CeresLocalBaConfig& c) { c.linear_solver = ceres::DENSE_QR; }, "linear_solver");
     bad([](CeresLocalBaConfig& c) { c.num_threads = 0; }, "num_threads");
+    bad([](CeresLocalBaConfig& c) { c.initial_trust_region_radius = 0; }, "initial_trust_region_radius");
     CHECK_NOTHROW(CeresLocalBaConfig{}.validate());
 }
 

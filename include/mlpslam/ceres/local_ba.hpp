@@ -201,6 +201,7 @@ inline bool CeresLocalBundleAdjuster::run_pass(const BundleProblem& problem, std
     if (config_.linear_solver == ceres::ITERATIVE_SCHUR) options.preconditioner_type = ceres::SCHUR_JACOBI;
     options.linear_solver_ordering = ordering;
     options.max_num_iterations = iterations;
+    options.initial_trust_region_radius = config_.initial_trust_region_radius;
     options.num_threads = config_.num_threads;
     options.logging_type = ceres::SILENT;
     options.minimizer_progress_to_stdout = false;

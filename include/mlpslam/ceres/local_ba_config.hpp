@@ -30,10 +30,16 @@ struct CeresLocalBaConfig {
     /// preconditioner); every one eliminates the points first.
     ceres::LinearSolverType linear_solver = ceres::SPARSE_SCHUR;
     int num_threads = 1;  ///< Ceres' threads for evaluation and linear algebra
+    /// Levenberg-Marquardt's first trust-region radius in each pass (Ceres' default is 1e4). A
+    /// nearly undamped first step sends the points of outlier-ridden or two-view observations
+    /// behind a camera, and Ceres rejects such a step: with 1e4 the first pass of bench_local_ba
+    /// wasted 4 of its 5 iterations so, and ended 3.2 cm off (708 outliers flagged); with 1e2,
+    /// 1.3 cm (521). docs/local_ba.md.
+    double initial_trust_region_radius = 1e2;
     /// Each stereo residual as two 2-row blocks (u, v) and (u_R, 0) with its Huber kernel applied
     /// jointly (StereoHalfCost, JointHuberLoss): the same cost, gradient and normal equations as
     /// one 3-row block, but every row block then has 2 rows and Ceres runs its compiled <2, 3, 6>
-    /// Schur eliminator (16 % fewer instructions per adjust; docs/local_ba.md). false: one 3-row
+    /// Schur eliminator (12 % fewer instructions per adjust; docs/local_ba.md). false: one 3-row
     /// block per stereo observation with ceres::HuberLoss.
     bool split_stereo_residuals = true;
 
@@ -54,6 +60,8 @@ struct CeresLocalBaConfig {
                     linear_solver == ceres::ITERATIVE_SCHUR,
                 "linear_solver must be SPARSE_SCHUR, DENSE_SCHUR or ITERATIVE_SCHUR");
         require(num_threads >= 1, "num_threads must be >= 1");
+        require(initial_trust_region_radius > 0 && std::isfinite(initial_trust_region_radius),
+                "initial_trust_region_radius must be finite and positive");
     }
 };
 
