@@ -505,3 +505,31 @@ TEST_CASE("Split stereo residuals with JointHuberLoss equal one 3-row block with
         worst_point_m = std::max(worst_point_m, (split.points_world[p] - joint.points_world[p]).norm());
     CHECK(worst_point_m < 1e-6);
 }
+
+TEST_CASE("CeresLocalBundleAdjuster on bench_local_ba's window: 10 keyframes, 1,500 points, 5 % outliers",
+          "[local_ba]") {
+    // The window of benchmarks/bench_local_ba.cpp. With Ceres' default first trust-region radius
+    // (1e4) the first pass loses most of its steps to points thrown behind a camera and this ends
+    // 3.2 cm off; docs/local_ba.md.
+    Rng rng(2026);
+    BundleSceneOptions o;
+    o.keyframes = 10;
+    o.fixed_keyframes = 3;
+    o.points = 1500;
+    o.observe_probability = 0.42;
+    o.outlier_fraction = 0.05;
+    BundleScene scene = make_bundle_scene(rng, o);
+    REQUIRE(scene.problem.observations.size() == 6279);
+    CeresLocalBundleAdjuster adjuster;
+    const BundleResult result = adjuster.adjust(scene.problem);
+    REQUIRE(result.ok);
+    const auto errors = pose_errors(scene.problem.keyframe_poses, scene.true_poses);
+    INFO(errors.translation_m << " m " << errors.rotation_rad << " rad, " << adjuster.last_report().final_outliers
+                              << " outliers, " << adjuster.last_report().passes[1].observations << " in pass 2");
+    CHECK(errors.translation_m < 0.02);
+    CHECK(errors.rotation_rad < 1e-3);
+    std::size_t missed = 0;
+    for (std::size_t i = 0; i < scene.outlier.size(); ++i) missed += scene.outlier[i] != 0 && result.observation_inlier[i] != 0;
+    CHECK(missed == 0);
+    CHECK(adjuster.last_report().final_outliers < 600);
+}
