@@ -20,7 +20,8 @@ namespace {
 const std::vector<std::vector<std::size_t>> kShapes{
     {3, 16, 2}, {3, 32, 2}, {3, 64, 2}, {3, 64, 64, 2}, {3, 128, 128, 2}, {8, 64, 64, 2},
     {16, 37, 2}, {1, 5, 2}, {5, 2}, {16, 128, 19, 2}, {3, 9, 11, 13, 2}};
-const std::vector<std::size_t> kBatches{0, 1, 7, 8, 9, 15, 16, 17, 31, 33, 200, 1001};
+// 256 and 257: one AVX-512 input chunk exactly, and one point more.
+const std::vector<std::size_t> kBatches{0, 1, 7, 8, 9, 15, 16, 17, 31, 33, 200, 256, 257, 1001};
 
 // Every shape and batch size through `backend` and through the scalar reference kernel.
 // The [cpu-...] cases below are run by ctest entries that report "skipped" on a CPU without the
@@ -109,7 +110,8 @@ void check_log1p_kernel(MlpBackend backend) {
     model.layers[0].weights = {1.0f};
     model.layers[1].weights = {1.0f, -1.0f};  // logit0 = relu(log1p(x)), logit1 = -logit0
     const std::vector<float> values{0.0f, -3.0f, std::nanf(""), 1e-8f, 1e-3f, 0.5f, 1.0f, 2.7f, 1e5f, 3e38f,
-                                    std::numeric_limits<float>::infinity(), 1e-30f, 123.456f, 7e-5f, 0.999f, 1e10f, 2.0f};
+                                    std::numeric_limits<float>::infinity(), 1e-30f, 123.456f, 7e-5f, 0.999f, 1e10f, 2.0f,
+                                    5.9e-8f, 1.2e-7f, 3e-6f, 0.004f, 0.03125f, 0.031249f, 1.99f, 3.0f, 1e-40f};
     FeatureBatch x(1, values.size());
     for (std::size_t i = 0; i < values.size(); ++i) x(0, i) = values[i];
     MlpClassifier c(model, backend);
@@ -136,6 +138,17 @@ TEST_CASE("MLP AVX2 log1p kernel handles zeros, negatives, NaN, infinities and h
 TEST_CASE("MLP AVX-512 log1p kernel handles zeros, negatives, NaN, infinities and huge values", "[mlp][cpu-avx512]") {
     check_log1p_kernel(MlpBackend::Avx512);
 }
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+TEST_CASE("MLP AVX-512 log1p tables are what their comment defines", "[mlp]") {
+    for (std::size_t i = 0; i < 32; ++i) {
+        INFO("entry " << i);
+        const float inv = i == 0 ? 1.0f : static_cast<float>(1.0 / (1.0 + (static_cast<double>(i) + 0.5) / 32.0));
+        CHECK(detail::avx512::kLog1pInv[i] == inv);
+        CHECK(detail::avx512::kLog1pLogC[i] == static_cast<float>(-std::log(static_cast<double>(inv))));
+    }
+}
+#endif
 
 TEST_CASE("MLP backend selection", "[mlp]") {
     const MlpModel model = test::random_mlp({3, 16, 2}, 1);

@@ -101,7 +101,7 @@ public:
             floats = detail::avx2::workspace_floats(model_.max_width());
         } else if (backend_ == MlpBackend::Avx512) {
             packed_ = detail::pack_mlp(model_, detail::avx512::kBlock);
-            floats = detail::avx512::workspace_floats(model_.max_width());
+            floats = detail::avx512::workspace_floats(model_.max_width(), model_.input_dims());
         }
 #endif
         workspace_.assign(floats, 0.0f);

@@ -13,6 +13,7 @@
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -34,40 +35,59 @@ inline constexpr int kBlock = 8;                ///< R: output neurons per regis
 inline constexpr int kMaxVectors = 2;           ///< zmm per neuron in a full tile
 inline constexpr std::size_t kTile = kLanes * kMaxVectors;  ///< points per full tile
 
-/// Floats of workspace the kernel needs for a model whose widest layer is `max_width`.
-[[nodiscard]] constexpr std::size_t workspace_floats(std::size_t max_width) noexcept { return 2 * max_width * kTile; }
+inline constexpr std::size_t kChunk = 8 * kTile;  ///< points whose inputs are scaled in one pass before their tiles run
 
-/// log1p(max(x, 0)) per lane: log(u) for u = 1 + x by exponent split and the Cephes logf
-/// polynomial on [sqrt(1/2), sqrt(2)), plus the rounding correction (x - (u - 1)) / u.
-/// Relative error about 2e-7 (measured against std::log1p in the tests' comparisons).
+/// Floats of workspace the kernel needs for a model whose widest layer is `max_width` and that
+/// reads `dims` features: two ping-pong tile buffers and the scaled inputs of one chunk.
+[[nodiscard]] constexpr std::size_t workspace_floats(std::size_t max_width, std::size_t dims) noexcept {
+    return 2 * max_width * kTile + dims * kChunk;
+}
+
+/// Range-reduction tables of log1p_ps, indexed by the top 5 mantissa bits i of u:
+/// kLog1pInv[i] = float(1 / (1 + (i + 0.5) / 32)) (exactly 1 for i = 0, so that no table term
+/// cancels against the polynomial near u = 1), kLog1pLogC[i] = float(-log(double(kLog1pInv[i]))).
+/// tests/test_mlp_kernels.cpp recomputes both.
+alignas(64) inline constexpr float kLog1pInv[32] = {
+    1.0f,        0.95522386f, 0.92753625f, 0.90140843f, 0.8767123f,  0.85333335f, 0.83116883f, 0.8101266f,
+    0.79012346f, 0.7710843f,  0.7529412f,  0.7356322f,  0.71910113f, 0.7032967f,  0.68817204f, 0.67368424f,
+    0.6597938f,  0.64646465f, 0.63366336f, 0.6213592f,  0.60952383f, 0.5981308f,  0.58715594f, 0.5765766f,
+    0.5663717f,  0.5565217f,  0.5470086f,  0.53781515f, 0.5289256f,  0.5203252f,  0.512f,       0.503937f};
+alignas(64) inline constexpr float kLog1pLogC[32] = {
+    0.0f,        0.04580956f, 0.0752234f,  0.10379681f, 0.13157636f, 0.15860501f, 0.18492234f, 0.21056475f,
+    0.23556606f, 0.25995755f, 0.28376815f, 0.30702505f, 0.32975328f, 0.3519764f,  0.3737164f,  0.39499375f,
+    0.41582793f, 0.43623677f, 0.45623744f, 0.4758459f,  0.49507722f, 0.51394576f, 0.53246486f, 0.5506471f,
+    0.56850475f, 0.5860491f,  0.6032908f,  0.62024033f, 0.6369075f,  0.6533013f,  0.6694306f,  0.685304f};
+
+/// log1p(max(x, 0)) per lane. u = 1 + x = 2^e m with m in [1, 2) (getexp, getmant); a 32-entry
+/// table (two-register permute) gives inv ~ 1/m and log(1/inv), so r = m inv - 1 (one rounding,
+/// |r| < 1/32) and log(u) = e ln2 + log(1/inv) + log1p(r), log1p(r) by its Taylor polynomial to r^5
+/// (truncation < 5e-9 relative); plus the rounding of u, (x - (u - 1)) / u, taken to first order
+/// as (x - (u - 1)) (2 - u) for u < 2 and dropped above (where it is under 2^-24 of the result).
+/// Relative error at most 1.7e-7 (swept 1e-17 .. 3e38 against double log1p while developing;
+/// the tests check 1e-6). About 22 instructions, 10 of them on the FMA pipes, where the Cephes
+/// polynomial with a division took about 33 and 18.
 MLPSLAM_DETAIL_TARGET_AVX512 inline __m512 log1p_ps(__m512 x) noexcept {
     const __m512 one = _mm512_set1_ps(1.0f);
     x = _mm512_max_ps(x, _mm512_setzero_ps());  // NaN -> 0, as scale_feature
     const __m512 u = _mm512_add_ps(one, x);
-    const __m512 c = _mm512_div_ps(_mm512_sub_ps(x, _mm512_sub_ps(u, one)), u);
-    const __m512i bits = _mm512_castps_si512(u);
-    const __m512i ei = _mm512_srai_epi32(_mm512_sub_epi32(bits, _mm512_set1_epi32(0x3f3504f3)), 23);
-    const __m512 m = _mm512_castsi512_ps(_mm512_sub_epi32(bits, _mm512_slli_epi32(ei, 23)));
-    const __m512 f = _mm512_sub_ps(m, one);
-    const __m512 e = _mm512_cvtepi32_ps(ei);
-    const __m512 z = _mm512_mul_ps(f, f);
-    __m512 y = _mm512_set1_ps(7.0376836292e-2f);
-    y = _mm512_fmadd_ps(y, f, _mm512_set1_ps(-1.1514610310e-1f));
-    y = _mm512_fmadd_ps(y, f, _mm512_set1_ps(1.1676998740e-1f));
-    y = _mm512_fmadd_ps(y, f, _mm512_set1_ps(-1.2420140846e-1f));
-    y = _mm512_fmadd_ps(y, f, _mm512_set1_ps(1.4249322787e-1f));
-    y = _mm512_fmadd_ps(y, f, _mm512_set1_ps(-1.6668057665e-1f));
-    y = _mm512_fmadd_ps(y, f, _mm512_set1_ps(2.0000714765e-1f));
-    y = _mm512_fmadd_ps(y, f, _mm512_set1_ps(-2.4999993993e-1f));
-    y = _mm512_fmadd_ps(y, f, _mm512_set1_ps(3.3333331174e-1f));
-    y = _mm512_mul_ps(_mm512_mul_ps(y, f), z);
-    y = _mm512_fmadd_ps(e, _mm512_set1_ps(-2.12194440e-4f), y);
-    y = _mm512_fmadd_ps(z, _mm512_set1_ps(-0.5f), y);
-    __m512 r = _mm512_add_ps(f, y);
-    r = _mm512_fmadd_ps(e, _mm512_set1_ps(0.693359375f), r);
-    r = _mm512_add_ps(r, c);
+    const __m512 below_two = _mm512_max_ps(_mm512_sub_ps(_mm512_set1_ps(2.0f), u), _mm512_setzero_ps());
+    const __m512 c = _mm512_fmadd_ps(_mm512_sub_ps(x, _mm512_sub_ps(u, one)), below_two,
+                                     _mm512_setzero_ps());
+    const __m512 e = _mm512_getexp_ps(u);
+    const __m512 m = _mm512_getmant_ps(u, _MM_MANT_NORM_1_2, _MM_MANT_SIGN_zero);
+    const __m512i idx = _mm512_srli_epi32(_mm512_castps_si512(u), 18);  // permutex2var reads bits 0-4
+    const __m512 inv = _mm512_permutex2var_ps(_mm512_load_ps(kLog1pInv), idx, _mm512_load_ps(kLog1pInv + 16));
+    const __m512 log_c = _mm512_permutex2var_ps(_mm512_load_ps(kLog1pLogC), idx, _mm512_load_ps(kLog1pLogC + 16));
+    const __m512 r = _mm512_fmsub_ps(m, inv, one);
+    const __m512 r2 = _mm512_mul_ps(r, r);
+    const __m512 p = _mm512_fmadd_ps(_mm512_set1_ps(0.2f), r2,
+                                     _mm512_fmadd_ps(_mm512_set1_ps(-0.25f), r, _mm512_set1_ps(1.0f / 3.0f)));
+    const __m512 y = _mm512_fmadd_ps(p, _mm512_mul_ps(r2, r), _mm512_fmadd_ps(_mm512_set1_ps(-0.5f), r2, r));
+    // e ln2 as 0.693359375 e (exact) - 2.12194440e-4 e.
+    const __m512 hi = _mm512_fmadd_ps(e, _mm512_set1_ps(0.693359375f), log_c);
+    const __m512 lo = _mm512_add_ps(y, _mm512_fmadd_ps(e, _mm512_set1_ps(-2.12194440e-4f), c));
     const __m512 inf = _mm512_set1_ps(__builtin_inff());
-    return _mm512_mask_blend_ps(_mm512_cmp_ps_mask(x, inf, _CMP_EQ_OQ), r, inf);
+    return _mm512_mask_blend_ps(_mm512_cmp_ps_mask(x, inf, _CMP_EQ_OQ), _mm512_add_ps(hi, lo), inf);
 }
 
 /// Stores a block's activations into the next layer's input rows.
@@ -206,35 +226,57 @@ MLPSLAM_DETAIL_TARGET_AVX512 inline void dense_last_two(const PackedMlp& m, cons
     }
 }
 
-/// Points [i0, i0 + n) with 16 * (NV - 1) < n <= 16 * NV, through every layer.
-template <int NV>
-MLPSLAM_DETAIL_TARGET_AVX512 inline void forward_tile(const PackedMlp& m, FeatureView x, std::size_t i0, std::size_t n,
-                                                      float* workspace, const MlpOutputs& out) noexcept {
-    float* a = workspace;
-    float* h = workspace + m.max_width * kTile;
+/// Scales the inputs of points [i0, i0 + n), n <= kChunk, into `pre`, tile by tile: tile t's
+/// feature d at pre[(t * dims + d) * kTile], zeros past n. One pass over the whole chunk, so the
+/// log1p of many vectors are independent and overlap, instead of one tile's few log1p forming a
+/// latency chain in front of that tile's layers.
+MLPSLAM_DETAIL_TARGET_AVX512 inline void scale_chunk(const PackedMlp& m, FeatureView x, std::size_t i0, std::size_t n,
+                                                     float* __restrict pre) noexcept {
+    const std::size_t full = n / kLanes;
+    const std::size_t left = n % kLanes;
+    const __mmask16 tail = static_cast<__mmask16>((1u << left) - 1u);
+    const std::size_t tile_floats = m.dims * kTile;
     for (std::size_t d = 0; d < m.dims; ++d) {
         const float* row = x.data + d * x.stride + i0;
+        float* dst = pre + d * kTile;
         const bool log1p = (m.log1p_mask >> d) & 1u;
-#pragma GCC unroll 16
-        for (int v = 0; v < NV; ++v) {
-            const std::size_t left = n - static_cast<std::size_t>(v) * kLanes;
-            __m512 xv = left >= kLanes ? _mm512_loadu_ps(row + v * kLanes)
-                                       : _mm512_maskz_loadu_ps(static_cast<__mmask16>((1u << left) - 1u), row + v * kLanes);
-            if (log1p) xv = log1p_ps(xv);
-            _mm512_store_ps(a + d * kTile + v * kLanes, xv);
+        // Vector v of the chunk goes to tile v / 2, half v % 2.
+        if (log1p)
+            for (std::size_t v = 0; v < full; ++v)
+                _mm512_store_ps(dst + (v / kMaxVectors) * tile_floats + (v % kMaxVectors) * kLanes,
+                                log1p_ps(_mm512_loadu_ps(row + v * kLanes)));
+        else
+            for (std::size_t v = 0; v < full; ++v)
+                _mm512_store_ps(dst + (v / kMaxVectors) * tile_floats + (v % kMaxVectors) * kLanes,
+                                _mm512_loadu_ps(row + v * kLanes));
+        if (left != 0) {
+            const __m512 xv = _mm512_maskz_loadu_ps(tail, row + full * kLanes);
+            _mm512_store_ps(dst + (full / kMaxVectors) * tile_floats + (full % kMaxVectors) * kLanes,
+                            log1p ? log1p_ps(xv) : xv);
         }
     }
-    float* in = a;
+}
+
+/// Points [i0, i0 + n) with 16 * (NV - 1) < n <= 16 * NV, whose scaled inputs are the tile at
+/// `scaled` (scale_chunk), through every layer.
+template <int NV>
+MLPSLAM_DETAIL_TARGET_AVX512 inline void forward_tile(const PackedMlp& m, const float* scaled, std::size_t i0,
+                                                      std::size_t n, float* workspace, const MlpOutputs& out) noexcept {
+    float* a = workspace;
+    float* h = workspace + m.max_width * kTile;
+    const float* in = scaled;
     const std::size_t layers = m.layers.size();
     // Every layer but the last two through L1; the last hidden layer fused with the output layer.
     const std::size_t separate = layers >= 2 ? layers - 2 : layers;
+    float* next = a;
     for (std::size_t l = 0; l < separate; ++l) {
-        dense_layer<NV>(m, m.layers[l], in, h, l + 1 < layers);
-        std::swap(in, h);
+        dense_layer<NV>(m, m.layers[l], in, next, l + 1 < layers);
+        in = next;
+        next = next == a ? h : a;
     }
     if (layers >= 2) {
-        dense_last_two<NV>(m, m.layers[layers - 2], m.layers[layers - 1], in, h);
-        std::swap(in, h);
+        dense_last_two<NV>(m, m.layers[layers - 2], m.layers[layers - 1], in, next);
+        in = next;
     }
     if (out.labels && !out.logits && !out.scores) {
         // Labels only (classify): compare and store bytes in vector registers.
@@ -327,7 +369,8 @@ MLPSLAM_DETAIL_TARGET_AVX512 inline void forward_point(const PackedMlp& m, Featu
     write_mlp_tile_outputs(in, in + 1, i, 1, out);
 }
 
-/// Forward pass of a whole batch; `workspace` is 64-byte aligned with workspace_floats(m.max_width) floats.
+/// Forward pass of a whole batch, kChunk points at a time; `workspace` is 64-byte aligned with
+/// workspace_floats(m.max_width, m.dims) floats.
 MLPSLAM_DETAIL_TARGET_AVX512 inline void mlp_forward(const PackedMlp& m, FeatureView x, float* workspace,
                                                      const MlpOutputs& out) noexcept {
     if (x.count < kSmallBatch) {
@@ -335,13 +378,19 @@ MLPSLAM_DETAIL_TARGET_AVX512 inline void mlp_forward(const PackedMlp& m, Feature
         for (std::size_t i = 0; i < x.count; ++i) forward_point(m, x, i, workspace, buffer, out);
         return;
     }
-    std::size_t i0 = 0;
-    for (; i0 + kTile <= x.count; i0 += kTile) forward_tile<kMaxVectors>(m, x, i0, kTile, workspace, out);
-    const std::size_t rem = x.count - i0;
-    if (rem == 0) return;
-    if (rem <= kLanes) forward_tile<1>(m, x, i0, rem, workspace, out);
-    else forward_tile<2>(m, x, i0, rem, workspace, out);
-    static_assert(kMaxVectors == 2, "extend the tail dispatch");
+    float* pre = workspace + 2 * m.max_width * kTile;
+    for (std::size_t c0 = 0; c0 < x.count; c0 += kChunk) {
+        const std::size_t chunk = std::min(kChunk, x.count - c0);
+        scale_chunk(m, x, c0, chunk, pre);
+        std::size_t t = 0;
+        for (; (t + 1) * kTile <= chunk; ++t)
+            forward_tile<kMaxVectors>(m, pre + t * m.dims * kTile, c0 + t * kTile, kTile, workspace, out);
+        const std::size_t rem = chunk - t * kTile;
+        if (rem == 0) continue;
+        if (rem <= kLanes) forward_tile<1>(m, pre + t * m.dims * kTile, c0 + t * kTile, rem, workspace, out);
+        else forward_tile<2>(m, pre + t * m.dims * kTile, c0 + t * kTile, rem, workspace, out);
+        static_assert(kMaxVectors == 2, "extend the tail dispatch");
+    }
 }
 
 }  // namespace mlpslam::detail::avx512
