@@ -30,4 +30,13 @@ if(TARGET bench_mlp)
   set_target_properties(mlpslam_bench_eigen_avx2 PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
                                                            LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   target_link_libraries(bench_mlp PRIVATE mlpslam_bench_eigen_avx2)
+  # And with -march=native: the strongest Eigen build for this machine (a bench_mlp built here is
+  # run here; the library is not installed).
+  add_library(mlpslam_bench_eigen_native SHARED mlp_eigen_native.cpp)
+  target_link_libraries(mlpslam_bench_eigen_native PRIVATE mlpslam mlpslam_development)
+  # GCC 12 flags Eigen's AVX-512 packets (its _mm512_undefined_ps, GCC bug 105593) as maybe-uninitialized.
+  target_compile_options(mlpslam_bench_eigen_native PRIVATE -march=native $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+  set_target_properties(mlpslam_bench_eigen_native PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+                                                             LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  target_link_libraries(bench_mlp PRIVATE mlpslam_bench_eigen_native)
 endif()

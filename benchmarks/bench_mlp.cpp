@@ -1,8 +1,13 @@
 // bench_mlp: MLP inference latency per batch, every backend side by side in one run.
 //   BM_Mlp/<shape>/<backend>/<batch>  backends: scalar, eigen (Eigen reference, project flags),
-//   eigen-avx2 (the same code built with -mavx2 -mfma), avx2, avx512 (mlpslam's kernels)
+//   eigen-avx2 (the same code built with -mavx2 -mfma), eigen-native (built with -march=native),
+//   avx2, avx512 (mlpslam's kernels)
 //   BM_FmaPeak/<isa>                  the core's FMA throughput (independent accumulators)
-// Counters: ns_per_batch, points_per_s, GFLOP/s (2 * MACs * batch / time; FmaPeak: 2 flops per FMA lane).
+// Counters: ns_per_batch, points_per_s, GFLOP/s (FLOPs per batch = 2 * sum over layers of
+// inputs * outputs * batch: multiply-adds of the dense layers only, not the normaliser, log1p,
+// ReLU or argmax; FmaPeak: 2 flops per FMA lane), peak_frac (that GFLOP/s over the FMA peak of the
+// widest ISA this CPU runs, measured at start-up in this process as the best of 200 runs of the
+// BM_FmaPeak loop; the context line fma_peak_gflops gives it).
 
 #include "mlp_eigen_reference.hpp"
 
@@ -10,6 +15,8 @@
 #include <mlpslam/mlp.hpp>
 #include <mlpslam/random.hpp>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -50,12 +57,17 @@ FeatureBatch bench_features(std::size_t count) {
     return b;
 }
 
+/// FMA peak of this process in GFLOP/s (set in main before the benchmarks run; 0 without x86 SIMD).
+double g_fma_peak_gflops = 0.0;
+
 void set_counters(benchmark::State& state, std::size_t batch, std::size_t macs_per_point) {
     state.counters["ns_per_batch"] =
         benchmark::Counter(1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
     state.counters["points_per_s"] = benchmark::Counter(static_cast<double>(batch), benchmark::Counter::kIsIterationInvariantRate);
-    state.counters["GFLOP/s"] = benchmark::Counter(2.0 * static_cast<double>(macs_per_point * batch) * 1e-9,
-                                                   benchmark::Counter::kIsIterationInvariantRate);
+    const double gflop = 2.0 * static_cast<double>(macs_per_point * batch) * 1e-9;
+    state.counters["GFLOP/s"] = benchmark::Counter(gflop, benchmark::Counter::kIsIterationInvariantRate);
+    if (g_fma_peak_gflops > 0.0)
+        state.counters["peak_frac"] = benchmark::Counter(gflop / g_fma_peak_gflops, benchmark::Counter::kIsIterationInvariantRate);
 }
 
 void bench_mlpslam(benchmark::State& state, std::vector<std::size_t> sizes, MlpBackend backend, std::size_t batch) {
@@ -99,6 +111,20 @@ void bench_eigen_avx2(benchmark::State& state, std::vector<std::size_t> sizes, s
         benchmark::ClobberMemory();
     }
     bench::eigen_avx2_destroy(e);
+    set_counters(state, batch, model.macs_per_point());
+}
+
+void bench_eigen_native(benchmark::State& state, std::vector<std::size_t> sizes, std::size_t batch) {
+    const MlpModel model = bench_model(sizes);
+    bench::EigenNativeMlp* e = bench::eigen_native_create(model);
+    const FeatureBatch x = bench_features(batch);
+    std::vector<std::uint8_t> labels(batch);
+    for (auto _ : state) {
+        bench::eigen_native_classify(e, x, labels.data());
+        benchmark::DoNotOptimize(labels.data());
+        benchmark::ClobberMemory();
+    }
+    bench::eigen_native_destroy(e);
     set_counters(state, batch, model.macs_per_point());
 }
 
@@ -148,6 +174,25 @@ void bench_fma_peak(benchmark::State& state, int lanes) {
                                                    benchmark::Counter::kIsIterationInvariantRate);
     state.counters["FMA_per_ns"] = benchmark::Counter(static_cast<double>(chains) * static_cast<double>(n) * 1e-9,
                                                       benchmark::Counter::kIsIterationInvariantRate);
+    if (g_fma_peak_gflops > 0.0)
+        state.counters["peak_frac"] = benchmark::Counter(2.0 * lanes * chains * static_cast<double>(n) * 1e-9 / g_fma_peak_gflops,
+                                                         benchmark::Counter::kIsIterationInvariantRate);
+}
+
+/// Best of `runs` timed calls of the widest FMA loop this CPU runs, in GFLOP/s.
+double measure_fma_peak_gflops(int runs) {
+    const bool wide = mlp_backend_available(MlpBackend::Avx512);
+    if (!wide && !mlp_backend_available(MlpBackend::Avx2)) return 0.0;
+    constexpr std::int64_t n = 4096;
+    const double flops = wide ? 2.0 * 16 * 16 * n : 2.0 * 8 * 12 * n;
+    double best_s = 1e30;
+    for (int r = 0; r < runs; ++r) {
+        const auto t0 = std::chrono::steady_clock::now();
+        benchmark::DoNotOptimize(wide ? fma_chains_avx512(n) : fma_chains_avx2(n));
+        const auto t1 = std::chrono::steady_clock::now();
+        best_s = std::min(best_s, std::chrono::duration<double>(t1 - t0).count());
+    }
+    return flops / best_s * 1e-9;
 }
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
@@ -184,6 +229,7 @@ const bool registered = [] {
             benchmark::RegisterBenchmark(name("scalar").c_str(), bench_mlpslam, shape, MlpBackend::Scalar, batch);
             benchmark::RegisterBenchmark(name("eigen").c_str(), bench_eigen, shape, batch);
             benchmark::RegisterBenchmark(name("eigen-avx2").c_str(), bench_eigen_avx2, shape, batch);
+            benchmark::RegisterBenchmark(name("eigen-native").c_str(), bench_eigen_native, shape, batch);
             for (auto backend : {MlpBackend::Avx2, MlpBackend::Avx512})
                 if (mlp_backend_available(backend))
                     benchmark::RegisterBenchmark(name(to_string(backend)).c_str(), bench_mlpslam, shape, backend, batch);
@@ -193,4 +239,15 @@ const bool registered = [] {
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+    g_fma_peak_gflops = measure_fma_peak_gflops(200);
+#endif
+    benchmark::AddCustomContext("fma_peak_gflops", std::to_string(g_fma_peak_gflops));
+    benchmark::AddCustomContext("fma_peak_isa", mlp_backend_available(MlpBackend::Avx512) ? "avx512" : "avx2");
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}

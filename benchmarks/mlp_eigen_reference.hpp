@@ -2,8 +2,9 @@
 // The Eigen batched-GEMM reference for bench_mlp, written the obvious way: the normaliser on the
 // whole batch, then per layer H = (W * X).colwise() + b and ReLU, with Eigen::MatrixXf, buffers
 // kept between calls (noalias products into preallocated matrices, so no allocation per batch).
-// Compiled twice: into bench_mlp with the project's flags, and into a hidden-visibility shared
-// library with -mavx2 -mfma (mlp_eigen_avx2.cpp), so the two builds of Eigen never mix.
+// Compiled three times: into bench_mlp with the project's flags, and into hidden-visibility shared
+// libraries with -mavx2 -mfma (mlp_eigen_avx2.cpp) and with -march=native (mlp_eigen_native.cpp),
+// so the builds of Eigen never mix.
 
 #include <mlpslam/features.hpp>
 #include <mlpslam/mlp/model.hpp>
@@ -68,5 +69,11 @@ void eigen_avx2_classify(EigenAvx2Mlp* mlp, FeatureView x, std::uint8_t* labels)
 void eigen_avx2_destroy(EigenAvx2Mlp* mlp);
 /// Whether the library was really compiled with AVX2 and FMA (Eigen's vector path).
 bool eigen_avx2_compiled_with_fma();
+
+// Entry points of the -march=native build (mlp_eigen_native.cpp, a separate shared library).
+struct EigenNativeMlp;
+EigenNativeMlp* eigen_native_create(const MlpModel& model);
+void eigen_native_classify(EigenNativeMlp* mlp, FeatureView x, std::uint8_t* labels);
+void eigen_native_destroy(EigenNativeMlp* mlp);
 
 }  // namespace mlpslam::bench
