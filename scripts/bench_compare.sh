@@ -15,6 +15,7 @@
 # PyTorch row as often, so slow drifts of the machine hit both sides alike.
 set -euo pipefail
 
+invocation="scripts/bench_compare.sh $*"
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="$root/build/release"
 rounds=5
@@ -83,7 +84,7 @@ if [[ -n "$keep" ]]; then
 fi
 
 echo "Measured $(date -u '+%Y-%m-%d %H:%M UTC') on $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), load average at the end $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "Command: ${MLPSLAM_WITH_PYTHON_REFERENCES:+MLPSLAM_WITH_PYTHON_REFERENCES=$MLPSLAM_WITH_PYTHON_REFERENCES }scripts/bench_compare.sh --rounds $rounds --repetitions $reps --min-time $min_time --batches $batches"
+echo "Command: ${MLPSLAM_WITH_PYTHON_REFERENCES:+MLPSLAM_WITH_PYTHON_REFERENCES=$MLPSLAM_WITH_PYTHON_REFERENCES }$invocation"
 echo
 if [[ -n "$torch_py" ]]; then
     "$table_py" "$root/scripts/bench_compare_table.py" "${cpp_files[@]}" --torch "${torch_files[@]}"
