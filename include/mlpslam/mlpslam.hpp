@@ -12,6 +12,7 @@
 #include <mlpslam/concepts.hpp>
 #include <mlpslam/dataset.hpp>
 #include <mlpslam/depth_filter.hpp>
+#include <mlpslam/detection/detection.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/error_features.hpp>
 #include <mlpslam/eval/dataset_batch.hpp>

@@ -9,6 +9,7 @@
 #include <mlpslam/baselines.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/eval/protocol.hpp>
+#include <mlpslam/kitti/detector.hpp>
 #include <mlpslam/kitti/run.hpp>
 #include <mlpslam/kitti/sequence.hpp>
 #include <mlpslam/mlp_batch.hpp>
@@ -45,7 +46,23 @@ struct RunCommandOptions {
     long figure_frame = -1;
     std::string figure_out;
     bool json = false;
+    std::string detector = "ideal";
+    DetectorStandInConfig detector_config;  // seed and noise set by the --detector-* flags
 };
+
+nlohmann::json detector_json(const RunCommandOptions& o, const DetectorStandInStats& s) {
+    nlohmann::json j{{"kind", o.detector}};
+    if (o.detector_config.kind == DetectorKind::Noisy) {
+        const auto& n = o.detector_config.noise;
+        j["seed"] = o.detector_config.seed;
+        j["miss_rate"] = n.miss_rate, j["jitter_px"] = n.jitter_px, j["scale_jitter"] = n.scale_jitter;
+        j["false_positive_rate"] = n.false_positive_rate, j["class_confusion"] = n.class_confusion;
+    }
+    j["truth_boxes"] = s.truth_boxes, j["detections"] = s.detections, j["missed"] = s.missed;
+    j["false_positives"] = s.false_positives, j["output_boxes"] = s.output_boxes;
+    j["output_false"] = s.output_false, j["output_coasting"] = s.output_coasting, j["tracks"] = s.tracks;
+    return j;
+}
 
 nlohmann::json confusion_json(const ConfusionMatrix& c) {
     return {{"points", c.total()},       {"accuracy", c.accuracy()},   {"f1", c.f1()},
@@ -54,7 +71,7 @@ nlohmann::json confusion_json(const ConfusionMatrix& c) {
 }
 
 void report(Context& context, const RunCommandOptions& o, const kitti::StereoSequence& sequence,
-            const kitti::SequenceRun& run) {
+            const kitti::SequenceRun& run, const DetectorStandInStats& detector) {
     const auto times = run.module_times();
     std::optional<TrajectoryEvaluation> eval;
     if (sequence.has_ground_truth() && run.poses.size() >= 2)
@@ -66,7 +83,8 @@ void report(Context& context, const RunCommandOptions& o, const kitti::StereoSeq
     if (o.json) {
         nlohmann::json j{{"sequence", sequence.name}, {"mode", o.mode},        {"frames", run.frames.size()},
                          {"out", o.out},              {"failures", nlohmann::json::array()},
-                         {"descriptor_fallbacks", fallbacks}, {"mean_fine_inliers", mean_inliers}};
+                         {"descriptor_fallbacks", fallbacks}, {"mean_fine_inliers", mean_inliers},
+                         {"detector", detector_json(o, detector)}};
         for (const auto& f : run.failures) j["failures"].push_back({{"frame", f.frame}, {"reason", f.reason}});
         nlohmann::json ms;
         for (std::size_t m = 0; m < kitti::kRunModuleCount; ++m)
@@ -92,6 +110,7 @@ void report(Context& context, const RunCommandOptions& o, const kitti::StereoSeq
     auto& out = context.out;
     out << "sequence: " << sequence.name << "  mode: " << o.mode << "  frames: " << run.frames.size() << '\n';
     out << "trajectory: " << o.out << '\n';
+    out << "detector: " << detector_json(o, detector).dump() << '\n';
     out << "failed frames: " << run.failures.size();
     for (const auto& f : run.failures) out << "  [" << f.frame << ": " << f.reason << "]";
     out << "\ndescriptor fallbacks: " << fallbacks << "  mean fine-pose inliers: " << mean_inliers << '\n';
@@ -118,7 +137,7 @@ void report(Context& context, const RunCommandOptions& o, const kitti::StereoSeq
 
 template <class Classifier>
 void run_with(Context& context, const RunCommandOptions& o, const kitti::StereoSequence& sequence, FilterMode mode,
-              Classifier classifier) {
+              Classifier classifier, const DetectorStandInStats& detector) {
     PipelineConfig pc;
     pc.mode = mode;
     RobustPoseSolverConfig solver_config;
@@ -142,7 +161,7 @@ void run_with(Context& context, const RunCommandOptions& o, const kitti::StereoS
     const kitti::SequenceRun run = kitti::run_sequence(sequence, vo, ro);
     progress.finish();
     write_kitti_poses(o.out, run.poses);
-    report(context, o, sequence, run);
+    report(context, o, sequence, run, detector);
 }
 
 void run_command(Context& context, const RunCommandOptions& o) {
@@ -163,6 +182,7 @@ void run_command(Context& context, const RunCommandOptions& o) {
     kitti::StereoSequence sequence =
         raw ? kitti::raw_sequence(o.kitti_raw, o.drive, true) : kitti::odometry_sequence(o.kitti_odom, o.seq, o.boxes);
     if (o.first > 0 || o.frames > 0) sequence.restrict_frames(o.first, o.frames);
+    const DetectorStandInStats detector = kitti::apply_detector(sequence, o.detector_config);
     if (!o.figure_out.empty() && (o.figure_frame < 1 || static_cast<std::size_t>(o.figure_frame) >= sequence.size()))
         throw InvalidArgument("--figure " + std::to_string(o.figure_frame) + " is not a tracked frame (1.." +
                               std::to_string(sequence.size() - 1) + ")");
@@ -184,16 +204,16 @@ void run_command(Context& context, const RunCommandOptions& o) {
             if (!context.quiet)
                 context.err << "mlpslam run: " << rule << " fitted on " << o.fit_on << " (test split accuracy "
                             << 100.0 * fitted.confusion.accuracy() << " %)\n";
-            run_with(context, o, sequence, *mode, std::move(classifier));
+            run_with(context, o, sequence, *mode, std::move(classifier), detector);
         };
         if (rule == "epipolar") fit(EpipolarOnly(scaling));
         else if (rule == "pointslot") fit(PointSlotLike(scaling));
         else fit(CfpLike(scaling));
     } else if (uses_classifier(*mode)) {
         if (o.model.empty()) throw InvalidArgument("mode '" + o.mode + "' needs --model (MLP weights, see mlpslam train)");
-        run_with(context, o, sequence, *mode, MlpBatchClassifier(load_mlp(o.model)));
+        run_with(context, o, sequence, *mode, MlpBatchClassifier(load_mlp(o.model)), detector);
     } else {
-        run_with(context, o, sequence, *mode, NoClassifier{});
+        run_with(context, o, sequence, *mode, NoClassifier{}, detector);
     }
 }
 
@@ -222,7 +242,25 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
     cmd->add_option("--figure", o->figure_frame, "Frame to draw with its labels (static blue, dynamic yellow)");
     cmd->add_option("--figure-out", o->figure_out, "PNG of the --figure frame");
     cmd->add_flag("--json", o->json, "Print one JSON object");
-    cmd->callback([&context, o] { run_command(context, *o); });
+    auto& dc = o->detector_config;
+    cmd->add_option("--detector", o->detector, "Boxes: ideal (the labels) or noisy (seeded detector noise + SORT tracker)")
+        ->check(CLI::IsMember({"ideal", "noisy"}))
+        ->capture_default_str();
+    cmd->add_option("--detector-seed", dc.seed, "Seed of the detector noise")->capture_default_str();
+    cmd->add_option("--detector-miss", dc.noise.miss_rate, "Probability a true box is missed")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
+    cmd->add_option("--detector-jitter-px", dc.noise.jitter_px, "Sd of a detected box centre per axis, px")
+        ->check(finite_non_negative())
+        ->capture_default_str();
+    cmd->add_option("--detector-false-positives", dc.noise.false_positive_rate,
+                    "Expected false positives per frame per true box of the frame")
+        ->check(CLI::Range(0.0, 10.0))
+        ->capture_default_str();
+    cmd->callback([&context, o] {
+        o->detector_config.kind = *parse_detector_kind(o->detector);
+        run_command(context, *o);
+    });
 }};
 
 }  // namespace

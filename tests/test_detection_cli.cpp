@@ -1,0 +1,142 @@
+// The detector stand-in on the shared drive's tracklet boxes (kitti::apply_detector) and through
+// `mlpslam run --detector`: ideal leaves the trajectory bytes alone, noisy is deterministic in
+// its seed and reported in the JSON, bad values are refused.
+
+#include <catch2/catch.hpp>
+
+#include <mlpslam/kitti/detector.hpp>
+#include <mlpslam/kitti/sequence.hpp>
+#include <nlohmann/json.hpp>
+
+#include "mlpslam/cli.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace mlpslam;
+
+namespace {
+
+const fs::path kDateDir = fs::path(MLPSLAM_SHARED_DATA_DIR) / "kitti_raw" / "2011_09_26";
+const std::string kDrive = "2011_09_26_drive_0001_sync";
+
+void require_drive() {
+    INFO("shared KITTI raw drive missing: " << (kDateDir / kDrive).string());
+    REQUIRE(fs::is_directory(kDateDir / kDrive));
+}
+
+int run_cli(const std::vector<std::string>& args, std::string& out, std::string& err) {
+    std::ostringstream o, e;
+    std::vector<std::string> full{"mlpslam"};
+    full.insert(full.end(), args.begin(), args.end());
+    const int status = cli::run(full, o, e);
+    out = o.str();
+    err = e.str();
+    return status;
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+fs::path scratch(const char* name) {
+    const auto dir = fs::temp_directory_path() / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+}  // namespace
+
+TEST_CASE("detector stand-in on the shared drive's tracklet boxes", "[detection][real]") {
+    require_drive();
+    const kitti::StereoSequence truth = kitti::raw_sequence(kDateDir, kDrive, true);
+    REQUIRE(truth.has_boxes());
+    kitti::StereoSequence ideal = truth;
+    const DetectorStandInStats si = kitti::apply_detector(ideal, DetectorStandInConfig{});
+    CHECK(si.false_positives == 0);
+    for (std::size_t t = 0; t < truth.size(); ++t) {
+        REQUIRE(ideal.boxes[t].size() == truth.boxes[t].size());
+        for (std::size_t k = 0; k < truth.boxes[t].size(); ++k) CHECK(ideal.boxes[t][k].box.x_min == truth.boxes[t][k].box.x_min);
+        CHECK(ideal.box_is_moving[t] == truth.box_is_moving[t]);
+    }
+
+    DetectorStandInConfig config;
+    config.kind = DetectorKind::Noisy;
+    config.seed = 2;
+    kitti::StereoSequence noisy = truth;
+    const DetectorStandInStats s = kitti::apply_detector(noisy, config);
+    REQUIRE(noisy.boxes.size() == truth.size());
+    const double miss = static_cast<double>(s.missed) / static_cast<double>(s.truth_boxes);
+    INFO("truth " << s.truth_boxes << " missed " << s.missed << " fp " << s.false_positives << " out "
+                  << s.output_boxes << " out-false " << s.output_false << " coasting " << s.output_coasting
+                  << " tracks " << s.tracks);
+    CHECK(s.truth_boxes > 300);
+    CHECK(miss > 0.05);   // 10 % misses plus boxes clipped away at the border
+    CHECK(miss < 0.2);
+    CHECK(s.false_positives > 0);
+    CHECK(s.output_false < s.false_positives / 4 + 2);  // min_hits keeps most false positives out
+    // the tracker gives back about as many boxes as there are, with far fewer ids than boxes
+    CHECK(static_cast<double>(s.output_boxes) > 0.85 * static_cast<double>(s.truth_boxes));
+    CHECK(static_cast<double>(s.output_boxes) < 1.05 * static_cast<double>(s.truth_boxes));
+    CHECK(s.tracks < s.truth_boxes / 4);
+    std::size_t moving_true = 0, moving_out = 0;
+    for (std::size_t t = 0; t < truth.size(); ++t) {
+        REQUIRE(noisy.box_is_moving[t].size() == noisy.boxes[t].size());
+        for (auto f : truth.box_is_moving[t]) moving_true += f;
+        for (auto f : noisy.box_is_moving[t]) moving_out += f;
+        for (const auto& b : noisy.boxes[t]) {
+            CHECK(b.box.is_valid());
+            CHECK(b.box.x_max <= 1241.0f);
+            CHECK(b.track_id >= 0);
+        }
+    }
+    CHECK(moving_true > 50);
+    CHECK(static_cast<double>(moving_out) > 0.8 * static_cast<double>(moving_true));
+    CHECK(static_cast<double>(moving_out) < 1.1 * static_cast<double>(moving_true));
+}
+
+TEST_CASE("mlpslam run --detector: ideal is today's run, noisy is seeded and reported", "[detection][cli][real]") {
+    require_drive();
+    const auto dir = scratch("mlpslam_test_detector_run");
+    auto run = [&](const std::string& name, std::vector<std::string> extra, nlohmann::json* j = nullptr) {
+        std::vector<std::string> args{"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--mode", "boxes",
+                                      "--frames", "6", "--out", (dir / (name + ".txt")).string(), "--json"};
+        args.insert(args.end(), extra.begin(), extra.end());
+        std::string out, err;
+        INFO(err);
+        REQUIRE(run_cli(args, out, err) == 0);
+        if (j) *j = nlohmann::json::parse(out);
+        return slurp(dir / (name + ".txt"));
+    };
+    nlohmann::json ji, jn;
+    const std::string plain = run("plain", {});
+    CHECK(run("ideal", {"--detector", "ideal"}, &ji) == plain);
+    CHECK(ji["detector"]["kind"] == "ideal");
+    const std::string a = run("a", {"--detector", "noisy", "--detector-seed", "3", "--detector-miss", "0.3"}, &jn);
+    CHECK(run("b", {"--detector", "noisy", "--detector-seed", "3", "--detector-miss", "0.3"}) == a);
+    CHECK(jn["detector"]["kind"] == "noisy");
+    CHECK(jn["detector"]["seed"] == 3);
+    CHECK(jn["detector"]["miss_rate"].get<double>() == Approx(0.3));
+    CHECK(jn["detector"]["jitter_px"].get<double>() == Approx(5.0));
+    CHECK(jn["detector"]["missed"].get<int>() > 0);
+    CHECK(jn.contains("ate_rmse_m"));
+    CHECK(a != plain);  // other boxes, other points kept: another trajectory
+
+    std::string out, err;
+    const auto traj = (dir / "bad.txt").string();
+    CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--out", traj, "--detector", "yolo"}, out,
+                  err) == 2);
+    CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--out", traj, "--detector", "noisy",
+                   "--detector-miss", "1.5"},
+                  out, err) == 2);
+    CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--out", traj, "--detector", "noisy",
+                   "--detector-jitter-px", "-1"},
+                  out, err) == 2);
+}
