@@ -8,18 +8,24 @@
 
 namespace mlpslam::kitti {
 
+/// The counts of an Ideal stand-in over `sequence`: every box in is a box out.
+[[nodiscard]] inline DetectorStandInStats apply_detector_counts(const StereoSequence& sequence) noexcept {
+    DetectorStandInStats stats;
+    for (const auto& frame : sequence.boxes) {
+        for (const auto& b : frame) stats.truth_boxes += b.box.is_valid();
+        stats.detections += frame.size();
+        stats.output_boxes += frame.size();
+    }
+    return stats;
+}
+
 /// Replaces the boxes and moving flags of `sequence` by what the stand-in gives for them (Ideal:
 /// unchanged), with the geometry of the sequence's camera; a sequence without boxes is left
-/// alone. Call it after restrict_frames, so frame t of the run is frame t of the noise.
+/// alone. Call it after restrict_frames: frame t of the noise is frame t of the run.
 /// @throws InvalidArgument on a bad config or a camera without an image size.
 inline DetectorStandInStats apply_detector(StereoSequence& sequence, const DetectorStandInConfig& config) {
     config.validate();
-    if (config.kind == DetectorKind::Ideal || !sequence.has_boxes()) {
-        DetectorStandInStats stats;
-        for (const auto& f : sequence.boxes)
-            for (const auto& b : f) stats.truth_boxes += b.box.is_valid(), ++stats.detections, ++stats.output_boxes;
-        return stats;
-    }
+    if (config.kind == DetectorKind::Ideal || !sequence.has_boxes()) return apply_detector_counts(sequence);
     DetectedSequence d = detect_sequence(sequence.boxes, sequence.box_is_moving,
                                          DetectorGeometry::from_camera(sequence.camera, config.camera_height_m), config);
     sequence.boxes = std::move(d.boxes);
