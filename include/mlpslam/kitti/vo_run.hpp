@@ -6,8 +6,10 @@
 /// this function and a printout. Part of mlpslam::opencv.
 
 #include <mlpslam/baselines.hpp>
+#include <mlpslam/detection/stand_in.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/eval/protocol.hpp>
+#include <mlpslam/kitti/detector.hpp>
 #include <mlpslam/kitti/run.hpp>
 #include <mlpslam/kitti/sequence.hpp>
 #include <mlpslam/mlp_batch.hpp>
@@ -43,6 +45,9 @@ struct VoRunConfig {
     int features = 2000;           ///< ORB features per image
     double max_depth_m = 0.0;      ///< farthest stereo depth (0: a disparity of 1 px)
     std::uint64_t seed = 0;        ///< seed of the RANSAC initialiser
+    /// Where the boxes come from: the sequence's own (Ideal) or the detector stand-in over them
+    /// (Noisy: NoisyDetector + SortTracker, docs/detection.md).
+    DetectorStandInConfig detector;
 
     /// The rule named by `mode`, or empty.
     [[nodiscard]] std::string_view rule() const noexcept {
@@ -56,8 +61,10 @@ struct VoRunConfig {
     }
 
     /// @throws InvalidArgument for an unknown mode, a classifier mode without a model, a rule
-    /// without --fit-on, features out of [100, 100000], or a negative or non-finite depth.
+    /// without --fit-on, features out of [100, 100000], a negative or non-finite depth, or a bad
+    /// detector configuration.
     void validate() const {
+        detector.validate();
         const auto m = filter_mode();
         if (!m) throw InvalidArgument("unknown mode '" + mode + "' (" + std::string(kRunModeNames) + ")");
         if (!rule().empty() && fit_on.empty())
@@ -77,6 +84,7 @@ struct VoRun {
     SequenceRun run;
     /// For a rule: its accuracy on the test split of the CSV it was fitted on.
     std::optional<double> rule_test_accuracy;
+    DetectorStandInStats detector;  ///< what the detector stand-in did (Ideal: the boxes counted)
 };
 
 namespace detail {
@@ -112,6 +120,15 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
         throw InvalidArgument("mode '" + config.mode + "' needs object boxes, and " + sequence.name +
                               " has none (modes without boxes: none, mlp)");
     VoRun out;
+    // the boxes the run sees: a copy of the sequence with the stand-in's boxes when Noisy
+    std::optional<StereoSequence> detected;
+    if (config.detector.kind == DetectorKind::Noisy && sequence.has_boxes()) {
+        detected = sequence;
+        out.detector = apply_detector(*detected, config.detector);
+    } else {
+        out.detector = apply_detector_counts(sequence);
+    }
+    const StereoSequence& seq = detected ? *detected : sequence;
     const std::string_view rule = config.rule();
     if (!rule.empty()) {
         eval::ProtocolConfig pc;
@@ -125,7 +142,7 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
             const eval::MethodRun fitted =
                 eval::run_method(classifier, protocol.parts(0), eval::RunOptions{false, false});
             out.rule_test_accuracy = fitted.confusion.accuracy();
-            out.run = detail::run_vo_with(sequence, config, mode, std::move(classifier), options);
+            out.run = detail::run_vo_with(seq, config, mode, std::move(classifier), options);
         };
         if (rule == "epipolar")
             fit_and_run(EpipolarOnly(scaling));
@@ -134,9 +151,9 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
         else
             fit_and_run(CfpLike(scaling));
     } else if (uses_classifier(mode)) {
-        out.run = detail::run_vo_with(sequence, config, mode, MlpBatchClassifier(load_mlp(config.model)), options);
+        out.run = detail::run_vo_with(seq, config, mode, MlpBatchClassifier(load_mlp(config.model)), options);
     } else {
-        out.run = detail::run_vo_with(sequence, config, mode, NoClassifier{}, options);
+        out.run = detail::run_vo_with(seq, config, mode, NoClassifier{}, options);
     }
     return out;
 }
