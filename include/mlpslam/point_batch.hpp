@@ -162,6 +162,42 @@ public:
         out.group_depths.depth_m.assign(all.group_depths.depth_m.begin(), all.group_depths.depth_m.end());
     }
 
+    /// Appends the points of `more` to `out` (training data pooled from several sources). The
+    /// groups of `more` are renumbered after those of `out`, so the boxes of different sources
+    /// stay apart, and its clustering population comes along; source_index is kept as it was in
+    /// each (it indexes its own source).
+    /// @throws InvalidArgument when one batch has box context and the other, not empty, has none.
+    static void append(const PointBatch& more, PointBatch& out) {
+        if (more.empty() && more.group_depths.group_count() == 0) return;
+        if (out.empty() && out.group_depths.group_count() == 0) {
+            out = more;
+            return;
+        }
+        if (out.has_box_context != more.has_box_context)
+            throw InvalidArgument("PointBatchBuilder::append: one batch has box context, the other has none");
+        const std::size_t n0 = out.size(), n1 = more.size();
+        auto concat = [&](const FeatureBatch& a, const FeatureBatch& b) {
+            FeatureBatch c(a.dims(), n0 + n1);
+            for (std::size_t d = 0; d < a.dims(); ++d) {
+                std::copy_n(a.row(d).data(), n0, c.row(d).data());
+                std::copy_n(b.row(d).data(), n1, c.row(d).data() + n0);
+            }
+            return c;
+        };
+        out.errors = concat(out.errors, more.errors);
+        out.box_context = concat(out.box_context, more.box_context);
+        out.depth_m.insert(out.depth_m.end(), more.depth_m.begin(), more.depth_m.end());
+        out.source_index.insert(out.source_index.end(), more.source_index.begin(), more.source_index.end());
+        if (!out.has_box_context) return;
+        const auto first_group = static_cast<std::uint32_t>(out.group_depths.group_count());
+        for (auto g : more.group) out.group.push_back(g == BoxContext::kNoGroup ? g : g + first_group);
+        const std::size_t depth0 = out.group_depths.depth_m.size();
+        for (std::size_t g = 1; g < more.group_depths.offset.size(); ++g)
+            out.group_depths.offset.push_back(depth0 + more.group_depths.offset[g]);
+        out.group_depths.depth_m.insert(out.group_depths.depth_m.end(), more.group_depths.depth_m.begin(),
+                                        more.group_depths.depth_m.end());
+    }
+
 private:
     static void copy_errors(FeatureView errors, PointBatch& out) {
         out.errors.resize(kErrorFeatureCount, errors.count);

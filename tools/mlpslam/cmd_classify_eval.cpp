@@ -37,7 +37,9 @@ using Method = eval::MethodVariant<>;
 #endif
 
 struct ClassifyEvalOptions {
-    std::string data, train, test;
+    std::string data, test;
+    std::vector<std::string> train;  // one entry per --train: a source, its files comma-separated
+    std::string test_part = "all";
     std::uint64_t seed = 0;
     std::size_t seeds = 1;
     bool drop_ambiguous = false;
@@ -86,9 +88,30 @@ std::string percent(const eval::MeanStd& v, bool with_std) {
     return s.str();
 }
 
+// The files of one source: comma-separated paths.
+std::vector<std::filesystem::path> source_files(const std::string& list) {
+    std::vector<std::filesystem::path> files;
+    std::stringstream ss(list);
+    for (std::string f; std::getline(ss, f, ',');) {
+        if (f.empty()) throw InvalidArgument("empty file name in the source '" + list + "'");
+        files.emplace_back(f);
+    }
+    if (files.empty()) throw InvalidArgument("a source names no file");
+    return files;
+}
+
+bool same_files(const std::vector<std::filesystem::path>& a, const std::vector<std::filesystem::path>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t k = 0; k < a.size(); ++k)
+        if (std::filesystem::weakly_canonical(a[k]) != std::filesystem::weakly_canonical(b[k])) return false;
+    return true;
+}
+
 void classify_eval(Context& context, const ClassifyEvalOptions& o) {
     const bool generalise = !o.train.empty() || !o.test.empty();
     if (generalise && (o.train.empty() || o.test.empty())) throw InvalidArgument("--train and --test go together");
+    if (!generalise && o.test_part != "all") throw InvalidArgument("--test-part goes with --train/--test");
+    if (!o.split_out.empty() && o.train.size() > 1) throw InvalidArgument("--split-out needs a single --train source");
     if (generalise == !o.data.empty())
         throw InvalidArgument(generalise ? "give either --data or --train/--test, not both"
                                          : "--data CSV is required (or --train CSV --test CSV)");
@@ -128,13 +151,31 @@ void classify_eval(Context& context, const ClassifyEvalOptions& o) {
         }
     }
 
-    const eval::EvalData fit_data = eval::EvalData::load(generalise ? o.train : o.data);
+    // every source once: a --test naming the same files as a --train is that source itself, so
+    // the protocol scores it on its test split only
+    std::vector<std::vector<std::filesystem::path>> fit_paths;
+    for (const auto& t : generalise ? o.train : std::vector<std::string>{o.data}) fit_paths.push_back(source_files(t));
+    std::vector<std::unique_ptr<eval::EvalData>> fit_owned;
+    std::vector<const eval::EvalData*> fit_sources;
+    for (const auto& files : fit_paths) {
+        fit_owned.push_back(std::make_unique<eval::EvalData>(eval::EvalData::load_pool(files)));
+        fit_sources.push_back(fit_owned.back().get());
+    }
+    const eval::EvalData* test_source = nullptr;
     std::unique_ptr<eval::EvalData> test_owned;
-    if (generalise) test_owned = std::make_unique<eval::EvalData>(eval::EvalData::load(o.test));
+    if (generalise) {
+        const auto test_files = source_files(o.test);
+        for (std::size_t k = 0; k < fit_paths.size(); ++k)
+            if (same_files(fit_paths[k], test_files)) test_source = fit_sources[k];
+        if (!test_source) {
+            test_owned = std::make_unique<eval::EvalData>(eval::EvalData::load_pool(test_files));
+            test_source = test_owned.get();
+        }
+    }
     for (const auto& m : methods) {
-        const eval::EvalData* lacking = !fit_data.has_box_context() ? &fit_data
-                                        : (test_owned && !test_owned->has_box_context()) ? test_owned.get()
-                                                                                           : nullptr;
+        const eval::EvalData* lacking = test_source && !test_source->has_box_context() ? test_source : nullptr;
+        for (const auto* f : fit_sources)
+            if (!f->has_box_context()) lacking = f;
         if (m.needs_box_context && lacking)
             throw DataError(lacking->data.source, 0,
                             "no column named 'track': method '" + m.name + "' needs each row's box (leave it out with --methods)");
@@ -144,8 +185,10 @@ void classify_eval(Context& context, const ClassifyEvalOptions& o) {
     config.filter.min_motion_px = o.min_motion_px;
     config.first_seed = o.seed;
     config.seeds = o.seeds;
-    const eval::EvalProtocol protocol = generalise ? eval::EvalProtocol(fit_data, *test_owned, config)
-                                                   : eval::EvalProtocol(fit_data, config);
+    const eval::EvalProtocol protocol =
+        generalise ? eval::EvalProtocol(fit_sources, test_source,
+                                        o.test_part == "test" ? eval::TestPart::Split : eval::TestPart::All, config)
+                   : eval::EvalProtocol(*fit_sources.front(), config);
 
     std::vector<std::vector<eval::MethodRun>> runs(methods.size());
     nlohmann::json split_sizes;
@@ -181,7 +224,7 @@ void classify_eval(Context& context, const ClassifyEvalOptions& o) {
             std::vector<std::string> scaling;
             for (auto f : error_scaling(settings.scaling)) scaling.emplace_back(to_string(f));
             auto absolute = [](const std::string& f) { return std::filesystem::absolute(f).string(); };
-            nlohmann::json j{{"data", absolute(generalise ? o.train : o.data)},
+            nlohmann::json j{{"data", absolute(generalise ? o.train.front() : o.data)},
                              {"test_data", absolute(generalise ? o.test : o.data)},
                              {"rows", "0-based data rows of the CSV files, header and empty lines not counted"},
                              {"seed", parts.seed},
@@ -237,7 +280,11 @@ void classify_eval(Context& context, const ClassifyEvalOptions& o) {
     }
     auto& out = context.out;
     const bool with_std = o.seeds > 1;
-    out << "Classification on " << (generalise ? o.train + " -> " + o.test : o.data) << " (scaling " << o.scaling
+    std::string fitted;
+    for (const auto& t : o.train) fitted += (fitted.empty() ? "" : " and ") + t;
+    out << "Classification on "
+        << (generalise ? fitted + " -> " + o.test + (o.test_part == "test" ? " (its test split)" : "") : o.data)
+        << " (scaling " << o.scaling
         << (o.drop_ambiguous ? ", ambiguous dropped" : "")
         << (o.min_motion_px ? ", dynamic rows with motion_px >= " + number(*o.min_motion_px) : "") << "; " << o.seeds
         << (o.seeds == 1 ? " seed" : " seeds, mean ± std") << " from " << o.seed << "; split train "
@@ -272,8 +319,16 @@ const Register classify_eval_command{"classify-eval", [](CLI::App& app, Context&
     auto* cmd = app.add_subcommand("classify-eval",
                                    "Compare the dynamic/static classifiers on a labelled CSV (the paper's Table 1)");
     cmd->add_option("--data", o->data, "Labelled CSV: balanced 70/20/10 split per seed");
-    cmd->add_option("--train", o->train, "Generalisation mode: fit on this CSV (its 70/10 train/validation parts)");
-    cmd->add_option("--test", o->test, "Generalisation mode: test on all of this CSV (balanced)");
+    cmd->add_option("--train", o->train,
+                    "Generalisation mode: fit on this source's 70/10 train/validation parts; comma-separated CSVs "
+                    "are pooled into one source; repeat for more sources, each split on its own")
+        ->allow_extra_args(false);
+    cmd->add_option("--test", o->test, "Generalisation mode: test on this source (comma-separated CSVs pooled)");
+    cmd->add_option("--test-part", o->test_part,
+                    "all: every filtered row of --test, balanced; test: the test part of its own 70/20/10 split "
+                    "(the rows --data scores; required when --test is also a --train source)")
+        ->check(CLI::IsMember({"all", "test"}))
+        ->capture_default_str();
     cmd->add_option("--seed", o->seed, "Seed of the first split")->capture_default_str();
     cmd->add_option("--seeds", o->seeds, "Number of seeds (seed, seed+1, ...): mean and std")->capture_default_str();
     cmd->add_flag("--drop-ambiguous", o->drop_ambiguous, "Drop rows with ambiguous = 1");

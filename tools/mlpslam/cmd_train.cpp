@@ -1,7 +1,8 @@
-// mlpslam train --data CSV --out MODEL [--preset paper|default] [--hidden 64,64] [--seed N]
+// mlpslam train --data CSV[,CSV...] [--data ...] --out MODEL [--preset paper|default] [--hidden 64,64] [--seed N]
 //               [--scaling log1p|raw] [--epochs N] [--context-features LIST] [--curves CSV] [--json]
-// Balanced 70/20/10 split of the labelled CSV (seeded), trains on the train part, keeps the epoch
-// with the lowest validation loss, reports test metrics and writes the model and the curves. With
+// Balanced 70/20/10 split of each source (seeded, eval::EvalProtocol), trains on the train parts,
+// keeps the epoch with the lowest validation loss, reports metrics on the held-out test parts and
+// writes the model and the curves. With
 // --context-features the model is mlp+: it reads the three errors and those box-context inputs,
 // and its weights file names them (the CSV needs the `track` column).
 
@@ -12,6 +13,7 @@
 #include <mlpslam/dataset.hpp>
 #include <mlpslam/eval/dataset_batch.hpp>
 #include <mlpslam/eval/filters.hpp>
+#include <mlpslam/eval/protocol.hpp>
 #include <mlpslam/metrics.hpp>
 #include <mlpslam/mlp_batch.hpp>
 #include <mlpslam/mlp_io.hpp>
@@ -32,7 +34,7 @@ namespace mlpslam::cli {
 namespace {
 
 struct TrainOptions {
-    std::string data;
+    std::vector<std::string> data;  // one entry per --data: a source, its files comma-separated
     std::string out;
     std::string preset = "default";
     std::vector<std::size_t> hidden;
@@ -77,61 +79,57 @@ void train(Context& context, const TrainOptions& o) {
     if (std::filesystem::absolute(o.out) == std::filesystem::absolute(curves))
         throw InvalidArgument("--out and --curves name the same file");
 
-    const LabelledDataset ds = read_labelled_csv(o.data);
-    if (!fit.context.empty() && !ds.extra_index(kTrackColumn))
-        throw DataError(o.data, 0, "no column named 'track': --context-features needs each row's box");
-    const PointBatch all = make_point_batch(ds);
-    const auto labels = ds.labels();
-    // the rows the filters keep (all without filters); the split is drawn among them
-    eval::RowFilter filter;
-    filter.drop_ambiguous = o.drop_ambiguous;
-    filter.min_motion_px = o.min_motion_px;
-    std::vector<std::size_t> kept;
-    if (filter.drop_ambiguous || filter.min_motion_px) {
-        kept = eval::filter_rows(ds, filter);
-    } else {
-        kept.resize(ds.size());
-        for (std::size_t r = 0; r < kept.size(); ++r) kept[r] = r;
+    // each --data a source split on its own (comma-separated files pooled into one); training
+    // and validation are the sources' parts one after the other, the test parts stay held out
+    std::vector<std::unique_ptr<eval::EvalData>> sources;
+    std::vector<const eval::EvalData*> fit_sources;
+    std::size_t rows = 0;
+    for (const auto& list : o.data) {
+        std::vector<std::filesystem::path> files;
+        std::stringstream ss(list);
+        for (std::string f; std::getline(ss, f, ',');) {
+            if (f.empty()) throw InvalidArgument("--data: empty file name in '" + list + "'");
+            files.emplace_back(f);
+        }
+        if (files.empty()) throw InvalidArgument("--data names no file");
+        sources.push_back(std::make_unique<eval::EvalData>(eval::EvalData::load_pool(files)));
+        if (!fit.context.empty() && !sources.back()->has_box_context())
+            throw DataError(sources.back()->data.source, 0, "no column named 'track': --context-features needs each row's box");
+        fit_sources.push_back(sources.back().get());
+        rows += sources.back()->data.size();
     }
-    std::vector<std::uint8_t> kept_labels(kept.size());
-    for (std::size_t k = 0; k < kept.size(); ++k) kept_labels[k] = labels[kept[k]];
-    DatasetSplit split = balanced_split(kept_labels, o.seed);
-    for (auto* part : {&split.train, &split.validation, &split.test})
-        for (auto& i : *part) i = kept[i];
-    if (split.train.empty() || split.validation.empty() || split.test.empty())
-        throw DataError(o.data, 0, "too few rows of the smaller class for a 70/20/10 balanced split");
-    PointBatchBuilder builder;
-    PointBatch train_points, val_points, test_points;
-    builder.select(all, split.train, train_points);
-    builder.select(all, split.validation, val_points);
-    builder.select(all, split.test, test_points);
-    auto pick = [&](const std::vector<std::size_t>& idx) {
-        std::vector<std::uint8_t> y(idx.size());
-        for (std::size_t i = 0; i < idx.size(); ++i) y[i] = labels[idx[i]];
-        return y;
-    };
-    const auto y_train = pick(split.train), y_val = pick(split.validation), y_test = pick(split.test);
+    eval::ProtocolConfig protocol_config;
+    protocol_config.filter.drop_ambiguous = o.drop_ambiguous;
+    protocol_config.filter.min_motion_px = o.min_motion_px;
+    protocol_config.first_seed = o.seed;
+    const eval::EvalProtocol protocol(fit_sources, nullptr, eval::TestPart::HeldOut, protocol_config);
+    const eval::EvalParts parts = protocol.parts(0);
+    const auto& filter = protocol_config.filter;
+    struct {
+        std::size_t train, validation, test;
+    } const split{parts.train.size(), parts.validation.size(), parts.test.size()};
 
     MlpBatchClassifier classifier(fit);
     Progress progress(context, "train", cfg.epochs);
     classifier.set_on_epoch([&](const EpochRecord& e) { progress.update(e.epoch); });
     const auto t0 = std::chrono::steady_clock::now();
     Rng rng(o.seed);
-    classifier.fit(train_points, y_train, val_points, y_val, rng);
+    classifier.fit(parts.train.points, parts.train.labels, parts.validation.points, parts.validation.labels, rng);
     progress.finish();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-    std::vector<std::uint8_t> predicted(y_test.size());
-    classifier.classify(test_points, predicted);
-    const ConfusionMatrix cm = confusion_matrix(y_test, predicted);
+    std::vector<std::uint8_t> predicted(parts.test.size());
+    classifier.classify(parts.test.points, predicted);
+    const ConfusionMatrix cm = confusion_matrix(parts.test.labels, predicted);
 
     MlpModel model = classifier.model();
     std::ostringstream provenance;
-    provenance << o.data << " (" << ds.size() << " rows";
+    for (std::size_t k = 0; k < o.data.size(); ++k) provenance << (k ? " and " : "") << o.data[k];
+    provenance << " (" << rows << " rows";
     if (filter.drop_ambiguous) provenance << ", ambiguous dropped";
     if (filter.min_motion_px) provenance << ", dynamic rows under " << *filter.min_motion_px << " px dropped";
     provenance << "); balanced split seed " << o.seed << " (train "
-               << split.train.size() << ", validation " << split.validation.size() << ", test " << split.test.size()
+               << split.train << ", validation " << split.validation << ", test " << split.test
                << "); preset " << o.preset << ", scaling " << o.scaling << ", lr " << cfg.learning_rate << ", batch "
                << cfg.batch_size << ", best epoch " << classifier.best_epoch() << " of " << cfg.epochs;
     model.trained_on = provenance.str();
@@ -162,9 +160,9 @@ void train(Context& context, const TrainOptions& o) {
                              {"best_epoch", classifier.best_epoch()},
                              {"best_val_loss", classifier.best_val_loss()},
                              {"train_seconds", seconds},
-                             {"train", split.train.size()},
-                             {"validation", split.validation.size()},
-                             {"test", split.test.size()},
+                             {"train", split.train},
+                             {"validation", split.validation},
+                             {"test", split.test},
                              {"test_accuracy", cm.accuracy()},
                              {"test_precision", cm.precision()},
                              {"test_recall", cm.recall()},
@@ -176,9 +174,9 @@ void train(Context& context, const TrainOptions& o) {
     std::string inputs;
     for (const auto& n : model.input_names()) inputs += (inputs.empty() ? "" : ",") + n;
     context.out << std::fixed << std::setprecision(2) << "trained " << model.shape_string() << " on " << inputs << " ("
-                << o.preset << " preset, " << o.scaling << ") on " << split.train.size() << " points in " << seconds
+                << o.preset << " preset, " << o.scaling << ") on " << split.train << " points in " << seconds
                 << " s; best epoch " << classifier.best_epoch() << " of " << cfg.epochs << '\n'
-                << "test (" << split.test.size() << " points): accuracy " << 100 * cm.accuracy() << " %, precision "
+                << "test (" << split.test << " points): accuracy " << 100 * cm.accuracy() << " %, precision "
                 << 100 * cm.precision() << " %, recall " << 100 * cm.recall() << " %, F1 " << 100 * cm.f1() << " %\n"
                 << "model: " << o.out << "\ncurves: " << curves << '\n';
 }
@@ -186,7 +184,12 @@ void train(Context& context, const TrainOptions& o) {
 const Register train_command{"train", [](CLI::App& app, Context& context) {
     auto o = std::make_shared<TrainOptions>();
     auto* cmd = app.add_subcommand("train", "Train the MLP classifier on a labelled CSV (balanced 70/20/10 split)");
-    cmd->add_option("--data", o->data, "Labelled CSV (u1,v1,z1,id1,u2,v2,id2,class,e_I,e_Re,e_D[,...])")->required();
+    cmd->add_option("--data", o->data,
+                    "Labelled CSV (u1,v1,z1,id1,u2,v2,id2,class,e_I,e_Re,e_D[,...]); comma-separated CSVs are pooled "
+                    "into one source; repeat for more sources, each split on its own (only their training and "
+                    "validation parts are trained on)")
+        ->required()
+        ->allow_extra_args(false);
     cmd->add_option("--out", o->out, "Weights file to write")->required();
     cmd->add_option("--preset", o->preset, "Training preset")->check(CLI::IsMember({"paper", "default"}))->capture_default_str();
     cmd->add_option("--hidden", o->hidden,

@@ -1,8 +1,9 @@
 #pragma once
 /// @file eval/protocol.hpp
 /// The evaluation protocol of the paper's Table 1: per seed a balanced 70/20/10 split of the
-/// filtered rows (or, in generalisation mode, train and validation from one file and all of
-/// another, balanced, as test); every method fitted on the training part (tuned on validation
+/// filtered rows (or, in generalisation mode, train and validation from the splits of one or
+/// more sources, and as test all of another source, balanced, or the test part of its own split);
+/// every method fitted on the training part (tuned on validation
 /// where it has hyper-parameters, with Rng(seed + 1) for anything random), timed and scored on
 /// the test part; the scores aggregated as mean and sample standard deviation over the seeds.
 /// Nothing here is virtual: a method is any FittableClassifier (classifier.hpp).
@@ -10,6 +11,7 @@
 #include <mlpslam/classifier.hpp>
 #include <mlpslam/dataset.hpp>
 #include <mlpslam/error.hpp>
+#include <mlpslam/eval/data.hpp>
 #include <mlpslam/eval/dataset_batch.hpp>
 #include <mlpslam/eval/filters.hpp>
 #include <mlpslam/metrics.hpp>
@@ -30,38 +32,6 @@
 
 namespace mlpslam::eval {
 
-/// One labelled file with everything the methods read about every row. Filters do not remove
-/// rows here: the box context of a point is computed from all points of its box, as in a live frame.
-struct EvalData {
-    LabelledDataset data;
-    PointBatch points;                 ///< every row (source_index = row)
-    std::vector<std::uint8_t> labels;  ///< every row's class
-
-    /// @throws DataError naming the file when it has no rows.
-    [[nodiscard]] static EvalData from(LabelledDataset ds) {
-        if (ds.empty()) throw DataError(ds.source, 0, "no data rows");
-        EvalData d;
-        d.points = make_point_batch(ds);
-        d.labels = ds.labels();
-        d.data = std::move(ds);
-        return d;
-    }
-    /// Reads a labelled CSV. @throws DataError from the reader, or when it has no rows.
-    [[nodiscard]] static EvalData load(const std::filesystem::path& path) { return from(read_labelled_csv(path)); }
-
-    /// Whether the file has the `track` column (box grouping and box context).
-    [[nodiscard]] bool has_box_context() const noexcept { return points.has_box_context; }
-};
-
-/// A subset of a file's rows as a batch (clustering depths of the whole file kept) with its labels.
-struct EvalPart {
-    PointBatch points;
-    std::vector<std::uint8_t> labels;
-    std::vector<std::size_t> rows;  ///< 0-based data rows of the file
-
-    [[nodiscard]] std::size_t size() const noexcept { return rows.size(); }
-};
-
 /// The three parts of one seed.
 struct EvalParts {
     std::uint64_t seed = 0;
@@ -75,53 +45,98 @@ struct ProtocolConfig {
     std::size_t seeds = 1;
 };
 
+/// Which rows of the test source a generalisation run scores.
+enum class TestPart : std::uint8_t {
+    All,      ///< all of its filtered rows, balanced (a source never fitted on)
+    Split,    ///< the test part of its own balanced 70/20/10 split at the seed: the rows the
+              ///< single-source protocol scores, never in any training part (also when it is a fit source)
+    HeldOut,  ///< no separate test source: the test parts of every fit source's split, pooled
+};
+
 /// The splits of an evaluation, seed by seed.
 class EvalProtocol {
 public:
     /// Fit and test on one file: per seed a balanced 70/20/10 split of its filtered rows.
     /// @throws InvalidArgument for 0 seeds; as filter_rows.
-    EvalProtocol(const EvalData& data, ProtocolConfig config) : EvalProtocol(data, data, config, false) {}
+    EvalProtocol(const EvalData& data, ProtocolConfig config) : EvalProtocol({&data}, nullptr, TestPart::HeldOut, config) {}
     /// Generalisation: train and validation from `fit`'s split, test on all of `test` (balanced).
     /// @throws as above.
-    EvalProtocol(const EvalData& fit, const EvalData& test, ProtocolConfig config) : EvalProtocol(fit, test, config, true) {}
+    EvalProtocol(const EvalData& fit, const EvalData& test, ProtocolConfig config)
+        : EvalProtocol({&fit}, &test, TestPart::All, config) {}
+    /// Several fit sources: each is split on its own (balanced 70/20/10 of its filtered rows at
+    /// the seed) and the training and validation parts are the sources' parts one after the other,
+    /// so a source's test part never enters training. The test part is `test`'s rows chosen by
+    /// `part` (`test` null with TestPart::HeldOut: the fit sources' own test parts). A test source
+    /// that is also a fit source (the same object) may only be scored on its Split part.
+    /// @throws InvalidArgument for 0 seeds, no fit source, a null fit source, a test source
+    /// missing or given against `part`, or a fit source scored on All; as filter_rows.
+    EvalProtocol(std::vector<const EvalData*> fit, const EvalData* test, TestPart part, ProtocolConfig config)
+        : fit_(std::move(fit)), test_(test), part_(part), config_(std::move(config)) {
+        if (config_.seeds == 0) throw InvalidArgument("the protocol needs at least one seed");
+        if (fit_.empty()) throw InvalidArgument("the protocol needs at least one fit source");
+        for (const auto* f : fit_) {
+            if (!f) throw InvalidArgument("the protocol: a fit source is null");
+            if (f == test_ && part_ == TestPart::All)
+                throw InvalidArgument("the protocol: " + f->data.source +
+                                      " is fitted on and would be scored on all its rows (use its test split)");
+        }
+        if ((test_ == nullptr) != (part_ == TestPart::HeldOut))
+            throw InvalidArgument("the protocol: a test source goes with TestPart::All or Split, none with HeldOut");
+        for (const auto* f : fit_) {
+            fit_kept_.push_back(filter_rows(f->data, config_.filter));
+            fit_labels_.push_back(labels_of(*f, fit_kept_.back()));
+        }
+        if (test_) {
+            test_kept_ = filter_rows(test_->data, config_.filter);
+            test_labels_ = labels_of(*test_, test_kept_);
+        }
+    }
 
     [[nodiscard]] std::size_t seeds() const noexcept { return config_.seeds; }
     [[nodiscard]] std::uint64_t seed(std::size_t s) const noexcept { return config_.first_seed + s; }
-    [[nodiscard]] bool generalisation() const noexcept { return generalise_; }
-    [[nodiscard]] const EvalData& fit_data() const noexcept { return *fit_; }
-    [[nodiscard]] const EvalData& test_data() const noexcept { return *test_; }
+    /// Whether the test rows come from a separate source.
+    [[nodiscard]] bool generalisation() const noexcept { return test_ != nullptr; }
+    /// The fit sources.
+    [[nodiscard]] std::size_t fit_sources() const noexcept { return fit_.size(); }
+    [[nodiscard]] const EvalData& fit_data(std::size_t k = 0) const noexcept { return *fit_[k]; }
+    /// The test source (the first fit source with TestPart::HeldOut).
+    [[nodiscard]] const EvalData& test_data() const noexcept { return test_ ? *test_ : *fit_.front(); }
+    [[nodiscard]] TestPart test_part() const noexcept { return part_; }
     [[nodiscard]] const ProtocolConfig& config() const noexcept { return config_; }
 
     /// The parts of seed number s (seed(s)).
-    /// @throws DataError naming the file when a part would be empty.
+    /// @throws DataError naming the source when a part would be empty.
     [[nodiscard]] EvalParts parts(std::size_t s) const {
         EvalParts p;
         p.seed = seed(s);
-        const DatasetSplit split = balanced_split(fit_labels_, p.seed);
-        std::vector<std::size_t> test_rows;
-        if (generalise_) test_rows = map_rows(balanced_split(test_labels_, p.seed, {0.0, 1.0, 0.0}).test, test_kept_);
-        else test_rows = map_rows(split.test, fit_kept_);
-        make_part(*fit_, map_rows(split.train, fit_kept_), p.train);
-        make_part(*fit_, map_rows(split.validation, fit_kept_), p.validation);
-        make_part(*test_, std::move(test_rows), p.test);
-        if (p.train.size() == 0 || p.validation.size() == 0 || p.test.size() == 0)
-            throw DataError(fit_->data.source, 0, "too few rows for a 70/20/10 balanced split (train " +
-                                                      std::to_string(p.train.size()) + ", validation " +
-                                                      std::to_string(p.validation.size()) + ", test " +
-                                                      std::to_string(p.test.size()) + ")");
+        for (std::size_t k = 0; k < fit_.size(); ++k) {
+            const DatasetSplit split = balanced_split(fit_labels_[k], p.seed);
+            EvalPart train, validation;
+            make_part(*fit_[k], map_rows(split.train, fit_kept_[k]), train);
+            make_part(*fit_[k], map_rows(split.validation, fit_kept_[k]), validation);
+            if (train.size() == 0 || validation.size() == 0) throw too_few(*fit_[k], train.size(), validation.size(), split.test.size());
+            p.train.append(train);
+            p.validation.append(validation);
+            if (part_ == TestPart::HeldOut) {
+                EvalPart test;
+                make_part(*fit_[k], map_rows(split.test, fit_kept_[k]), test);
+                p.test.append(test);
+            }
+        }
+        if (test_) {
+            const DatasetSplit split = part_ == TestPart::All ? balanced_split(test_labels_, p.seed, {0.0, 1.0, 0.0})
+                                                              : balanced_split(test_labels_, p.seed);
+            make_part(*test_, map_rows(split.test, test_kept_), p.test);
+        }
+        if (p.test.size() == 0) throw too_few(test_data(), p.train.size(), p.validation.size(), 0);
         return p;
     }
 
 private:
-    EvalProtocol(const EvalData& fit, const EvalData& test, ProtocolConfig config, bool generalise)
-        : fit_(&fit), test_(&test), config_(std::move(config)), generalise_(generalise) {
-        if (config_.seeds == 0) throw InvalidArgument("the protocol needs at least one seed");
-        fit_kept_ = filter_rows(fit.data, config_.filter);
-        fit_labels_ = labels_of(fit, fit_kept_);
-        if (generalise_) {
-            test_kept_ = filter_rows(test.data, config_.filter);
-            test_labels_ = labels_of(test, test_kept_);
-        }
+    static DataError too_few(const EvalData& d, std::size_t train, std::size_t validation, std::size_t test) {
+        return DataError(d.data.source, 0,
+                         "too few rows for a 70/20/10 balanced split (train " + std::to_string(train) + ", validation " +
+                             std::to_string(validation) + ", test " + std::to_string(test) + ")");
     }
     static std::vector<std::size_t> map_rows(std::span<const std::size_t> idx, std::span<const std::size_t> kept) {
         std::vector<std::size_t> out(idx.size());
@@ -139,12 +154,14 @@ private:
         out.rows = std::move(rows);
     }
 
-    const EvalData* fit_;
-    const EvalData* test_;
+    std::vector<const EvalData*> fit_;
+    const EvalData* test_ = nullptr;
+    TestPart part_ = TestPart::HeldOut;
     ProtocolConfig config_;
-    bool generalise_;
-    std::vector<std::size_t> fit_kept_, test_kept_;
-    std::vector<std::uint8_t> fit_labels_, test_labels_;
+    std::vector<std::vector<std::size_t>> fit_kept_;
+    std::vector<std::vector<std::uint8_t>> fit_labels_;
+    std::vector<std::size_t> test_kept_;
+    std::vector<std::uint8_t> test_labels_;
 };
 
 /// What run_method measures.
