@@ -5,6 +5,7 @@
 // the ground truth and, on a raw drive with tracklets, the live labels scored against the 3-D boxes.
 
 #include "mlpslam/cli.hpp"
+#include "mlpslam/default_model.hpp"
 
 #include <mlpslam/error.hpp>
 #include <mlpslam/kitti/run.hpp>
@@ -120,6 +121,17 @@ void run_command(Context& context, const RunCommandOptions& o) {
     kitti::VoRunConfig config;
     config.mode = o.mode;
     config.model = o.model;
+    if (o.model.empty() && config.rule().empty()) {
+        // no --model: the shipped default, embedded in the program
+        const auto mode = config.filter_mode();
+        if (mode && uses_classifier(*mode)) {
+            config.weights = default_model();
+            if (!uses_boxes(*mode) && config.weights->input_names().size() > kErrorFeatureCount)
+                throw InvalidArgument("mode '" + o.mode + "' runs without boxes, and the default model (" +
+                                      kDefaultModelName + ") reads box context: give --model, e.g. "
+                                      "data/models/mlp_kitti_0001_k1.txt");
+        }
+    }
     config.fit_on = o.fit_on;
     config.features = o.features;
     config.max_depth_m = o.max_depth_m;
@@ -162,7 +174,8 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
     cmd->add_option("--seq", o->seq, "Odometry sequence name (00, 01, ...)");
     cmd->add_option("--mode", o->mode, "none, oracle, boxdrop, boxes, mlp, full, or epipolar, pointslot, cfp (full with that rule)")->capture_default_str();
     cmd->add_option("--out", o->out, "Trajectory to write (KITTI poses, camera-to-world)")->required();
-    cmd->add_option("--model", o->model, "MLP weights for the modes mlp and full");
+    cmd->add_option("--model", o->model,
+                    std::string("MLP weights for the modes mlp and full (default: the shipped ") + kDefaultModelName + ")");
     cmd->add_option("--fit-on", o->fit_on, "Labelled CSV whose training split fits the rule of epipolar, pointslot, cfp");
     cmd->add_option("--boxes", o->boxes,
                     "KITTI tracking label file for --kitti-odom (default: sequences/NN/labels.txt when it exists)");

@@ -39,6 +39,7 @@ struct VoRunConfig {
     /// pointslot, cfp: the full pipeline with that rule as the classifier).
     std::string mode = "full";
     std::filesystem::path model;   ///< MLP weights for mlp and full
+    std::optional<MlpModel> weights;  ///< MLP weights in memory (an embedded default), used when `model` is empty
     std::filesystem::path fit_on;  ///< labelled CSV whose first training split fits a rule
     int features = 2000;           ///< ORB features per image
     double max_depth_m = 0.0;      ///< farthest stereo depth (0: a disparity of 1 px)
@@ -63,7 +64,7 @@ struct VoRunConfig {
         if (!rule().empty() && fit_on.empty())
             throw InvalidArgument("mode '" + mode +
                                   "' needs a labelled CSV to fit the rule on (--fit-on: its training split fits it)");
-        if (rule().empty() && uses_classifier(*m) && model.empty())
+        if (rule().empty() && uses_classifier(*m) && model.empty() && !weights)
             throw InvalidArgument("mode '" + mode + "' needs MLP weights (--model, see mlpslam train)");
         if (features < 100 || features > 100000)
             throw InvalidArgument("features per image " + std::to_string(features) + " is outside [100, 100000]");
@@ -134,7 +135,9 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
         else
             fit_and_run(CfpLike(scaling));
     } else if (uses_classifier(mode)) {
-        out.run = detail::run_vo_with(sequence, config, mode, MlpBatchClassifier(load_mlp(config.model)), options);
+        out.run = detail::run_vo_with(sequence, config, mode,
+                                      MlpBatchClassifier(config.model.empty() ? *config.weights : load_mlp(config.model)),
+                                      options);
     } else {
         out.run = detail::run_vo_with(sequence, config, mode, NoClassifier{}, options);
     }
