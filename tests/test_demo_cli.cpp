@@ -1,0 +1,119 @@
+// mlpslam demo on short sequences: it runs, prints every run, writes the trajectory plot and the
+// labelled frame, removes its simulated data unless kept; the embedded default model is the
+// committed data/models/default.txt; run_demo's refusals.
+
+#include <catch2/catch.hpp>
+
+#include <mlpslam/kitti/demo.hpp>
+#include <nlohmann/json.hpp>
+
+#include "mlpslam/cli.hpp"
+#include "mlpslam/default_model.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace mlpslam;
+
+namespace {
+
+int run_cli(const std::vector<std::string>& args, std::string& out, std::string& err) {
+    std::ostringstream o, e;
+    std::vector<std::string> full{"mlpslam"};
+    full.insert(full.end(), args.begin(), args.end());
+    const int status = cli::run(full, o, e);
+    out = o.str();
+    err = e.str();
+    return status;
+}
+
+fs::path scratch(const char* name) {
+    const auto dir = fs::temp_directory_path() / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+}  // namespace
+
+TEST_CASE("the embedded default model is data/models/default.txt", "[demo][model]") {
+    const fs::path file = fs::path(MLPSLAM_SOURCE_DIR) / "data" / "models" / "default.txt";
+    INFO("committed default model: " << file.string());
+    REQUIRE(fs::exists(file));
+    std::ifstream in(file, std::ios::binary);
+    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    CHECK(text == cli::default_model_text());
+    const MlpModel m = cli::default_model();
+    CHECK(m.input_names().front() == "e_I");
+    CHECK(m.layer_sizes().back() == 2);
+}
+
+TEST_CASE("mlpslam demo runs on short sequences and writes its files", "[demo][cli]") {
+    const auto dir = scratch("mlpslam_test_demo");
+    std::string out, err;
+    REQUIRE(run_cli({"demo", "--frames", "12", "--features", "1000", "--out-dir", (dir / "out").string(), "--json"}, out,
+                    err) == 0);
+    INFO(err);
+    const auto j = nlohmann::json::parse(out);
+    REQUIRE(j["runs"].size() == 6);
+    for (const auto& r : j["runs"]) {
+        CHECK(r["frames"] == 12);
+        CHECK(r["ate_rmse_m"].get<double>() >= 0.0);
+        CHECK(r["ate_rmse_m"].get<double>() < 1.0);  // 1.2 s of driving: a lost track would be metres off
+        CHECK(r.contains("live_labels"));
+    }
+    CHECK(j["runs"][0]["sequence"] == "parked");
+    CHECK(j["runs"][0]["mode"] == "none");
+    CHECK(j["runs"][5]["sequence"] == "junction");
+    CHECK(j["runs"][5]["mode"] == "full");
+    CHECK(j["runs"][5]["live_labels"]["candidates"]["points"].get<std::size_t>() > 0);
+    CHECK(j["data_dir"].is_null());
+    const cv::Mat plot = cv::imread(j["trajectory_plot"].get<std::string>(), cv::IMREAD_COLOR);
+    CHECK(plot.cols == 2 * 640);
+    CHECK(plot.rows == 560);
+    const std::string figure = j["figure"].get<std::string>();
+    CHECK(fs::path(figure).parent_path() == dir / "out");
+    const cv::Mat frame = cv::imread(figure, cv::IMREAD_COLOR);
+    CHECK(frame.cols == 1241);
+    CHECK(frame.rows == 376);
+    // the temporary sequences are gone; no other file was left in the output folder
+    std::size_t files = 0;
+    for (const auto& e : fs::directory_iterator(dir / "out")) files += e.is_regular_file(), (void)e;
+    CHECK(files == 2);
+
+    // --data-dir keeps the sequences where asked; the text table names every run
+    REQUIRE(run_cli({"demo", "--frames", "10", "--features", "500", "--out-dir", (dir / "out2").string(), "--data-dir",
+                     (dir / "data").string()},
+                    out, err) == 0);
+    CHECK(fs::exists(dir / "data" / "sequences" / "parked" / "image_0" / "000009.png"));
+    CHECK(fs::exists(dir / "data" / "poses" / "junction.txt"));
+    CHECK(out.find("| junction | boxdrop |") != std::string::npos);
+    CHECK(out.find("trajectory plot: ") != std::string::npos);
+    CHECK(out.find("simulated sequences: ") != std::string::npos);
+
+    CHECK(run_cli({"demo", "--frames", "3"}, out, err) == cli::kExitBadInput);
+}
+
+TEST_CASE("run_demo refuses what it cannot run", "[demo]") {
+    kitti::DemoConfig c;
+    c.model = cli::default_model();
+    c.out_dir = scratch("mlpslam_test_demo_refusals");
+    c.modes = {"cfp"};
+    CHECK_THROWS_AS(kitti::run_demo(c), InvalidArgument);
+    c.modes = {"none"};
+    c.sequences = {{sim::Scenario::Parked, 1, 10}, {sim::Scenario::Parked, 2, 10}};
+    CHECK_THROWS_AS(kitti::run_demo(c), InvalidArgument);
+    c.sequences = {{sim::Scenario::Parked, 1, 10}};
+    c.figure_sequence = 1;
+    CHECK_THROWS_AS(kitti::run_demo(c), InvalidArgument);
+    c.figure_sequence = 0;
+    c.out_dir.clear();
+    CHECK_THROWS_AS(kitti::run_demo(c), InvalidArgument);
+}

@@ -1,0 +1,136 @@
+// mlpslam demo [--out-dir DIR] [--frames N] [--keep] [--data-dir DIR] [--model MODEL] [--json]
+// The whole system on data it makes itself (kitti/demo.hpp): simulates a short `parked` and a
+// short `junction` street, runs the VO with the filters none, boxdrop and full (the shipped
+// default model) on both, and prints the ATE and the live classification score per run and the
+// paths of the trajectory plot and the labelled frame it wrote.
+
+#include "mlpslam/cli.hpp"
+#include "mlpslam/default_model.hpp"
+
+#include <mlpslam/error.hpp>
+#include <mlpslam/kitti/demo.hpp>
+#include <mlpslam/mlp_io.hpp>
+
+#include <iomanip>
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <sstream>
+#include <string>
+
+namespace mlpslam::cli {
+namespace {
+
+struct DemoOptions {
+    std::string out_dir = "mlpslam-demo";
+    std::string data_dir;
+    std::string model;
+    std::size_t frames = 80;
+    int features = 2000;
+    bool keep = false;
+    bool json = false;
+};
+
+nlohmann::json confusion_json(const ConfusionMatrix& c) {
+    return {{"points", c.total()},         {"accuracy", c.accuracy()}, {"f1", c.f1()},
+            {"precision", c.precision()},  {"recall", c.recall()},     {"tp", c.true_positive},
+            {"fp", c.false_positive},      {"tn", c.true_negative},    {"fn", c.false_negative}};
+}
+
+std::string percent(double v) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(1) << 100.0 * v;
+    return s.str();
+}
+
+void demo(Context& context, const DemoOptions& o) {
+    if (o.frames < 10 || o.frames > 10000) throw InvalidArgument("--frames must be in [10, 10000]");
+    kitti::DemoConfig config;
+    for (auto& s : config.sequences) s.frames = o.frames;
+    config.model = o.model.empty() ? default_model() : load_mlp(o.model);
+    config.features = o.features;
+    config.out_dir = o.out_dir;
+    config.data_dir = o.data_dir;
+    config.keep_data = o.keep || !o.data_dir.empty();
+    std::unique_ptr<Progress> progress;
+    std::string stage;
+    config.progress = [&](const std::string& s, std::size_t done, std::size_t total) {
+        if (s != stage) {
+            if (progress) progress->finish();
+            stage = s;
+            progress = std::make_unique<Progress>(context, "demo: " + s, total);
+        }
+        progress->update(done);
+    };
+    const kitti::DemoResult r = kitti::run_demo(config);
+    if (progress) progress->finish();
+    const std::string model_name = o.model.empty() ? std::string(kDefaultModelName) : o.model;
+
+    if (o.json) {
+        nlohmann::json rows = nlohmann::json::array();
+        for (const auto& row : r.rows) {
+            nlohmann::json j{{"sequence", row.sequence},          {"mode", row.mode},
+                             {"frames", row.frames},              {"ate_rmse_m", row.ate_rmse_m},
+                             {"rpe_trans_m", row.rpe_translation_m}, {"failures", row.failures},
+                             {"mean_fine_inliers", row.mean_fine_inliers}, {"median_total_ms", row.median_total_ms}};
+            if (row.score)
+                j["live_labels"] = {{"in_box", confusion_json(row.score->in_box)},
+                                    {"candidates", confusion_json(row.score->candidates)},
+                                    {"observable", confusion_json(row.score->observable)},
+                                    {"ambiguous_left_out", row.score->ambiguous}};
+            rows.push_back(std::move(j));
+        }
+        print_json(context, {{"runs", rows},
+                             {"model", model_name},
+                             {"trajectory_plot", r.trajectory_plot.string()},
+                             {"figure", r.figure.string()},
+                             {"data_dir", r.data_kept ? nlohmann::json(r.data_dir.string()) : nlohmann::json(nullptr)},
+                             {"seconds", r.seconds}});
+        return;
+    }
+    auto& out = context.out;
+    out << "mlpslam demo: frame-to-frame stereo VO on two simulated streets (" << o.frames
+        << " frames each), the filters in the loop; `full` uses " << model_name << ".\n"
+        << "ATE after SE(3) alignment; live labels scored against the simulator's exact 3-D boxes "
+           "(in-box: every labelled point in a box; classified: the points the MLP judged).\n\n";
+    out << "| sequence | mode | ATE m | RPE m/frame | failed frames | live in-box acc. % | classified: points, acc. %, F1 % |\n";
+    out << "|---|---|---|---|---|---|---|\n";
+    for (const auto& row : r.rows) {
+        std::ostringstream line;
+        line << std::fixed << "| " << row.sequence << " | " << row.mode << " | " << std::setprecision(3)
+             << row.ate_rmse_m << " | " << std::setprecision(4) << row.rpe_translation_m << " | " << row.failures
+             << " | ";
+        if (row.score && row.score->in_box.total() > 0) line << percent(row.score->in_box.accuracy());
+        else line << '-';
+        line << " | ";
+        if (row.score && row.score->candidates.total() > 0)
+            line << row.score->candidates.total() << ", " << percent(row.score->candidates.accuracy()) << ", "
+                 << percent(row.score->candidates.f1());
+        else line << '-';
+        line << " |\n";
+        out << line.str();
+    }
+    out << "\ntrajectory plot: " << r.trajectory_plot.string() << '\n';
+    if (!r.figure.empty()) out << "labelled frame (static blue, dynamic yellow): " << r.figure.string() << '\n';
+    if (r.data_kept) out << "simulated sequences: " << r.data_dir.string() << '\n';
+    out << std::fixed << std::setprecision(1) << "took " << r.seconds << " s\n";
+}
+
+const Register demo_command{"demo", [](CLI::App& app, Context& context) {
+    auto o = std::make_shared<DemoOptions>();
+    auto* cmd = app.add_subcommand(
+        "demo", "Simulate a parked and a junction street, run the filters none, boxdrop and full, print ATE and live scores");
+    cmd->add_option("--out-dir", o->out_dir, "Folder for the trajectory plot and the labelled frame (created)")
+        ->capture_default_str();
+    cmd->add_option("--frames", o->frames, "Frames per simulated sequence (10 Hz)")->capture_default_str();
+    cmd->add_option("--features", o->features, "ORB features per image")->check(CLI::Range(100, 100000))->capture_default_str();
+    cmd->add_option("--model", o->model, std::string("MLP weights for full (default: the shipped ") + kDefaultModelName + ")");
+    cmd->add_flag("--keep", o->keep, "Keep the simulated sequences (their folder is printed)");
+    cmd->add_option("--data-dir", o->data_dir,
+                    "Simulate into this folder and keep it (default: a temporary folder, removed afterwards)");
+    cmd->add_flag("--json", o->json, "Print one JSON object");
+    cmd->callback([&context, o] { demo(context, *o); });
+}};
+
+}  // namespace
+}  // namespace mlpslam::cli
