@@ -77,7 +77,7 @@ TEST_CASE("mlpslam demo runs on short sequences and writes its files", "[demo][c
     CHECK(j["data_dir"].is_null());
     const cv::Mat plot = cv::imread(j["trajectory_plot"].get<std::string>(), cv::IMREAD_COLOR);
     CHECK(plot.cols == 2 * 640);
-    CHECK(plot.rows == 560);
+    CHECK(plot.rows == 560 + 260);  // the top views above the position errors
     const std::string figure = j["figure"].get<std::string>();
     CHECK(fs::path(figure).parent_path() == dir / "out");
     const cv::Mat frame = cv::imread(figure, cv::IMREAD_COLOR);

@@ -10,6 +10,7 @@
 #include <mlpslam/error.hpp>
 #include <mlpslam/kitti/demo.hpp>
 #include <mlpslam/mlp_io.hpp>
+#include <mlpslam/pipeline/modes.hpp>
 
 #include <iomanip>
 #include <memory>
@@ -103,7 +104,8 @@ void demo(Context& context, const DemoOptions& o) {
         if (row.score && row.score->in_box.total() > 0) line << percent(row.score->in_box.accuracy());
         else line << '-';
         line << " | ";
-        if (row.score && row.score->candidates.total() > 0)
+        const auto mode = parse_filter_mode(row.mode);
+        if (row.score && row.score->candidates.total() > 0 && mode && uses_classifier(*mode))
             line << row.score->candidates.total() << ", " << percent(row.score->candidates.accuracy()) << ", "
                  << percent(row.score->candidates.f1());
         else line << '-';

@@ -73,7 +73,7 @@ struct DemoRow {
 /// What the demo measured and wrote.
 struct DemoResult {
     std::vector<DemoRow> rows;             ///< sequence by sequence, mode by mode
-    std::filesystem::path trajectory_plot; ///< PNG: one top-view panel per sequence
+    std::filesystem::path trajectory_plot; ///< PNG: per sequence a top view and the position error per frame
     std::filesystem::path figure;          ///< PNG: the labelled frame (empty without mode full)
     std::filesystem::path data_dir;        ///< where the sequences were simulated
     bool data_kept = false;                ///< whether data_dir is still there
@@ -134,7 +134,10 @@ inline std::filesystem::path make_demo_folder() {
         r.mode = m;
         r.features = config.features;
         if (!r.rule().empty()) throw InvalidArgument("demo: mode '" + m + "' is a rule, which needs a CSV to fit on");
-        if (const auto fm = r.filter_mode(); fm && uses_classifier(*fm)) r.weights = config.model;
+        if (const auto fm = r.filter_mode(); fm && uses_classifier(*fm)) {
+            if (config.model.layers.empty()) throw InvalidArgument("demo: mode '" + m + "' needs a model");
+            r.weights = config.model;
+        }
         r.validate();
         runs.push_back(std::move(r));
     }
@@ -156,6 +159,7 @@ inline std::filesystem::path make_demo_folder() {
     };
 
     std::vector<opencv::TrajectoryPanel> panels;
+    std::vector<opencv::SeriesPanel> error_panels;
     for (std::size_t s = 0; s < config.sequences.size(); ++s) {
         const DemoSequence& spec = config.sequences[s];
         const std::string name(sim::to_string(spec.scenario));
@@ -169,6 +173,7 @@ inline std::filesystem::path make_demo_folder() {
         panel.title = name + " (seed " + std::to_string(spec.seed) + ", " + std::to_string(sequence.size()) +
                       " frames), aligned SE(3)";
         panel.curves.push_back({"ground truth", cv::Scalar(0, 0, 0), opencv::positions_of(sequence.ground_truth), 3});
+        opencv::SeriesPanel errors{name + ": position error after alignment", "m", {}};
         const std::size_t figure_frame = config.figure_frame ? config.figure_frame : sequence.size() / 2;
         for (std::size_t m = 0; m < runs.size(); ++m) {
             RunOptions options;
@@ -198,13 +203,21 @@ inline std::filesystem::path make_demo_folder() {
             row.score = run.score;
             result.rows.push_back(std::move(row));
             std::vector<RigidMotion> aligned;
-            for (const auto& p : run.poses) aligned.push_back(e.alignment.apply(p));
+            opencv::SeriesCurve error{runs[m].mode, opencv::plot_colour(m), {}};
+            for (std::size_t t = 0; t < run.poses.size(); ++t) {
+                aligned.push_back(e.alignment.apply(run.poses[t]));
+                error.values.push_back((aligned.back().translation - sequence.ground_truth[t].translation).norm());
+            }
             panel.curves.push_back({runs[m].mode, opencv::plot_colour(m), opencv::positions_of(aligned), 2});
+            errors.curves.push_back(std::move(error));
         }
         panels.push_back(std::move(panel));
+        error_panels.push_back(std::move(errors));
     }
     result.trajectory_plot = config.out_dir / "demo_trajectories.png";
-    opencv::write_png(result.trajectory_plot, opencv::draw_trajectories(panels));
+    cv::Mat plot;
+    cv::vconcat(opencv::draw_trajectories(panels), opencv::draw_series(error_panels), plot);
+    opencv::write_png(result.trajectory_plot, plot);
     if (!result.figure.empty() && !fs::exists(result.figure, ec))
         throw InvalidArgument("demo: the figure frame " + std::to_string(config.figure_frame) +
                               " is not a tracked frame of its sequence");

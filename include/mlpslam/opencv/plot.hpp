@@ -2,8 +2,8 @@
 /// @file opencv/plot.hpp
 /// Trajectory plots drawn with OpenCV alone (no Python): a top view (x right, z forward, the
 /// camera-0 frame of a KITTI pose file) per panel, equal scale on both axes, a metre grid, the
-/// ground truth in black and each estimate in its own colour, with a legend. What `mlpslam demo`
-/// writes. Part of mlpslam::opencv.
+/// ground truth in black and each estimate in its own colour, with a legend; and line plots of a
+/// value per frame (the position error). What `mlpslam demo` writes. Part of mlpslam::opencv.
 
 #include <mlpslam/error.hpp>
 #include <mlpslam/geometry.hpp>
@@ -124,6 +124,83 @@ namespace detail {
             cv::line(out, {u, v - 4}, {u + 22, v - 4}, panel.curves[k].colour, 3, cv::LINE_AA);
             cv::putText(out, panel.curves[k].label, {u + 28, v}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
                         cv::LINE_AA);
+        }
+    }
+    return out;
+}
+
+/// One series of a line plot: its legend text, its colour (BGR) and one value per x = 0, 1, ...
+struct SeriesCurve {
+    std::string label;
+    cv::Scalar colour{0, 0, 0};
+    std::vector<double> values;
+};
+
+/// One line-plot panel: a title, the y axis's name and its curves.
+struct SeriesPanel {
+    std::string title;
+    std::string y_label;
+    std::vector<SeriesCurve> curves;
+};
+
+/// Draws the panels side by side, each `panel_width` x `panel_height` pixels, on white: x is the
+/// index (frame), y from 0 to the largest finite value, a grid, a legend.
+/// @throws InvalidArgument for no panel or a panel smaller than 200 x 150.
+[[nodiscard]] inline cv::Mat draw_series(std::span<const SeriesPanel> panels, int panel_width = 640,
+                                         int panel_height = 260) {
+    if (panels.empty()) throw InvalidArgument("draw_series: no panel");
+    if (panel_width < 200 || panel_height < 150) throw InvalidArgument("draw_series: panels below 200 x 150 pixels");
+    cv::Mat out(panel_height, panel_width * static_cast<int>(panels.size()), CV_8UC3, cv::Scalar(255, 255, 255));
+    const int left = 56, right = 16, top = 34, bottom = 40;
+    const cv::Scalar grid(225, 225, 225), ink(60, 60, 60);
+    char text[64];
+    for (std::size_t p = 0; p < panels.size(); ++p) {
+        const SeriesPanel& panel = panels[p];
+        const int x0 = static_cast<int>(p) * panel_width;
+        std::size_t n = 2;
+        double y_max = 0.0;
+        for (const auto& c : panel.curves) {
+            n = std::max(n, c.values.size());
+            for (double v : c.values)
+                if (std::isfinite(v)) y_max = std::max(y_max, v);
+        }
+        if (!(y_max > 0.0)) y_max = 1.0;
+        y_max *= 1.05;
+        const double w = panel_width - left - right, h = panel_height - top - bottom;
+        auto to_px = [&](double x, double y) {
+            return cv::Point2d(x0 + left + x / static_cast<double>(n - 1) * w, top + h - y / y_max * h);
+        };
+        const double x_step = detail::nice_step(static_cast<double>(n - 1), 8.0), y_step = detail::nice_step(y_max, 5.0);
+        for (double x = 0; x <= static_cast<double>(n - 1) + 1e-9; x += x_step) {
+            const int u = static_cast<int>(std::lround(to_px(x, 0).x));
+            cv::line(out, {u, top}, {u, top + static_cast<int>(h)}, grid, 1);
+            std::snprintf(text, sizeof text, "%g", x);
+            cv::putText(out, text, {u - 8, panel_height - bottom + 16}, cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
+        }
+        for (double y = 0; y <= y_max + 1e-12; y += y_step) {
+            const int v = static_cast<int>(std::lround(to_px(0, y).y));
+            cv::line(out, {x0 + left, v}, {x0 + panel_width - right, v}, grid, 1);
+            std::snprintf(text, sizeof text, "%g", y);
+            cv::putText(out, text, {x0 + 4, v + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
+        }
+        cv::rectangle(out, cv::Point(x0 + left, top), cv::Point(x0 + panel_width - right, top + static_cast<int>(h)), ink, 1);
+        cv::putText(out, "frame", {x0 + panel_width / 2 - 16, panel_height - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1,
+                    cv::LINE_AA);
+        cv::putText(out, panel.title + (panel.y_label.empty() ? "" : " (" + panel.y_label + ")"), {x0 + left, 20},
+                    cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+        constexpr int kShift = 4;
+        for (std::size_t k = 0; k < panel.curves.size(); ++k) {
+            const auto& c = panel.curves[k];
+            std::vector<cv::Point> pts;
+            for (std::size_t i = 0; i < c.values.size(); ++i) {
+                if (!std::isfinite(c.values[i])) continue;
+                const cv::Point2d q = to_px(static_cast<double>(i), c.values[i]) * double(1 << kShift);
+                pts.emplace_back(static_cast<int>(std::lround(q.x)), static_cast<int>(std::lround(q.y)));
+            }
+            if (pts.size() >= 2) cv::polylines(out, pts, false, c.colour, 2, cv::LINE_AA, kShift);
+            const int v = top + 16 + 18 * static_cast<int>(k), u = x0 + left + 10;
+            cv::line(out, {u, v - 4}, {u + 22, v - 4}, c.colour, 3, cv::LINE_AA);
+            cv::putText(out, c.label, {u + 28, v}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
         }
     }
     return out;
