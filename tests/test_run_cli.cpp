@@ -165,7 +165,9 @@ TEST_CASE("mlpslam run refuses bad options before any work", "[run][cli]") {
     CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", "0001", "--mode", "dynaslam", "--out", traj}, out,
                   err) == 2);
     CHECK(err.find("unknown mode 'dynaslam'") != std::string::npos);
-    CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", "0001", "--mode", "full", "--out", traj}, out,
+    // without --model, full takes the embedded default (tests/test_demo_cli.cpp); mlp cannot, as
+    // the default reads box context
+    CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", "0001", "--mode", "mlp", "--out", traj}, out,
                   err) == 2);
     CHECK(err.find("--model") != std::string::npos);
     CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", "0001", "--out", "/nonexistent/dir/t.txt"}, out,
