@@ -97,6 +97,11 @@ TEST_CASE("mlpslam demo runs on short sequences and writes its files", "[demo][c
     CHECK(out.find("| junction | boxdrop |") != std::string::npos);
     CHECK(out.find("trajectory plot: ") != std::string::npos);
     CHECK(out.find("simulated sequences: ") != std::string::npos);
+    // run without --model: mode full takes the embedded default model
+    REQUIRE(run_cli({"run", "--kitti-odom", (dir / "data").string(), "--seq", "junction", "--mode", "full", "--features",
+                     "500", "--out", (dir / "t.txt").string(), "--json"},
+                    out, err) == 0);
+    CHECK(nlohmann::json::parse(out)["frames"] == 10);
 
     CHECK(run_cli({"demo", "--frames", "3"}, out, err) == cli::kExitBadInput);
 }
