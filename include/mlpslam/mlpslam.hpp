@@ -23,7 +23,9 @@
 #include <mlpslam/frontend.hpp>
 #include <mlpslam/geometry.hpp>
 #include <mlpslam/image.hpp>
+#include <mlpslam/hamming.hpp>
 #include <mlpslam/limits.hpp>
+#include <mlpslam/map.hpp>
 #include <mlpslam/metrics.hpp>
 #include <mlpslam/mlp.hpp>
 #include <mlpslam/mlp_batch.hpp>

@@ -1,6 +1,6 @@
 #pragma once
 /// @file kitti/run.hpp
-/// Runs a visual odometry (opencv::StereoVo, or anything with the same track()) over a
+/// Runs a visual odometry (opencv::StereoVo, opencv::LocalMapVo, or anything with the same track()) over a
 /// StereoSequence: every frame's stage timings and counts, the failed frames with their reason,
 /// the trajectory, and, for a raw drive with tracklets, the live labels scored against the
 /// 3-D-box rule. What `mlpslam run` prints comes from here. Part of mlpslam::opencv.
@@ -33,13 +33,17 @@ enum class RunModule : std::uint8_t {
     BoxContext,
     Classifier,
     FinePose,
+    TrackLocalMap,   ///< local-map VO: window, projection search, pose, keyframe insertion, culling
+    LocalBa,         ///< local-map VO: local bundle adjustment (0 on frames that are no keyframe)
     FilterOverhead,  ///< depth filter + error features + box context + classifier + fine pose
+    Tracking,        ///< everything but local BA: the tracking step
     Total,           ///< everything the frame cost, image decoding excluded
 };
-inline constexpr std::size_t kRunModuleCount = 11;
+inline constexpr std::size_t kRunModuleCount = 14;
 inline constexpr std::array<std::string_view, kRunModuleCount> kRunModuleNames{
-    "extraction",  "stereo_matching", "temporal_matching", "depth_filter", "coarse_pose",     "error_features",
-    "box_context", "classifier",      "fine_pose",         "filter_overhead", "total"};
+    "extraction",  "stereo_matching", "temporal_matching", "depth_filter",    "coarse_pose",
+    "error_features", "box_context", "classifier",      "fine_pose",         "track_local_map",
+    "local_ba",    "filter_overhead", "tracking",        "total"};
 
 /// One frame of a run.
 struct RunFrame {
@@ -51,6 +55,11 @@ struct RunFrame {
     std::size_t fine_inliers = 0;
     std::size_t candidates = 0;
     std::size_t dynamic = 0;
+    bool map_tracked = false;      ///< local-map VO: the pose came from the map
+    bool keyframe = false;         ///< local-map VO: the frame became a keyframe
+    std::size_t map_inliers = 0;   ///< local-map VO: map points the pose kept
+    std::size_t keyframes = 0;     ///< local-map VO: keyframes after the frame
+    std::size_t map_points = 0;    ///< local-map VO: good map points after the frame
     std::array<double, kRunModuleCount> ms{};  ///< by RunModule
 };
 
@@ -72,6 +81,20 @@ struct SequenceRun {
     std::vector<RunFrame> frames;    ///< every frame (frame 0 included: extraction only)
     std::vector<RunFailure> failures;
     std::optional<LiveScore> score;  ///< raw drives with tracklets only
+    bool local_map = false;          ///< the VO tracked a local map (LocalMapVo)
+    bool bundle_adjustment = false;  ///< ... and ran local BA
+    /// Frames whose local-map tracking failed (the pose came from the pipeline or the motion
+    /// model), with the reason.
+    std::vector<RunFailure> map_failures;
+
+    /// Median and 90th percentile of the local-BA time over the keyframes (frame 0 excluded).
+    [[nodiscard]] ModuleTime local_ba_per_keyframe() const {
+        std::vector<double> v;
+        for (std::size_t f = 1; f < frames.size(); ++f)
+            if (frames[f].keyframe) v.push_back(frames[f].ms[static_cast<std::size_t>(RunModule::LocalBa)]);
+        if (v.empty()) return {};
+        return {median_in_place(std::span<double>(v)), quantile_in_place(std::span<double>(v), 0.9)};
+    }
 
     /// Median and 90th percentile of each module over the frames after the first (frame 0 only
     /// extracts features).
@@ -99,7 +122,7 @@ struct RunOptions {
     std::function<void(std::size_t, const StereoImages&, const FrameData&)> on_frame;
 };
 
-/// Tracks every frame of `sequence` with `vo` (a fresh opencv::StereoVo).
+/// Tracks every frame of `sequence` with `vo` (a fresh opencv::StereoVo or opencv::LocalMapVo).
 /// @throws DataError from the image readers; InvalidArgument from the VO.
 template <class Vo>
 [[nodiscard]] SequenceRun run_sequence(const StereoSequence& sequence, Vo& vo, const RunOptions& options = {}) {
@@ -133,7 +156,24 @@ template <class Vo>
         set(RunModule::Classifier, s.classifier_ms);
         set(RunModule::FinePose, s.fine_pose_ms);
         set(RunModule::FilterOverhead, s.filter_overhead_ms());
-        set(RunModule::Total, r.frontend.extraction_ms + r.frontend.stereo_ms + r.frontend.temporal_ms + s.total_ms);
+        double map_ms = 0, ba_ms = 0;
+        if constexpr (requires { r.map.track_ms; }) {
+            run.local_map = true;
+            run.bundle_adjustment = r.bundle_adjustment;
+            map_ms = r.map.track_ms + r.map.mapping_ms;
+            ba_ms = r.map.ba_ms;
+            f.map_tracked = r.map_tracked;
+            f.keyframe = r.keyframe;
+            f.map_inliers = r.map_inliers;
+            f.keyframes = r.keyframes;
+            f.map_points = r.map_points;
+            if (t > 0 && !r.map_tracked) run.map_failures.push_back({t, std::string(r.map_failure)});
+        }
+        set(RunModule::TrackLocalMap, map_ms);
+        set(RunModule::LocalBa, ba_ms);
+        const double tracking = r.frontend.extraction_ms + r.frontend.stereo_ms + r.frontend.temporal_ms + s.total_ms + map_ms;
+        set(RunModule::Tracking, tracking);
+        set(RunModule::Total, tracking + ba_ms);
         run.frames.push_back(f);
         if (!r.tracked) run.failures.push_back({t, std::string(r.failure)});
         if (run.score && t > 0) {

@@ -96,6 +96,18 @@ public:
     [[nodiscard]] const std::vector<Correspondence>& correspondences() const noexcept { return matches_; }
     /// The last frame's result.
     [[nodiscard]] const StereoVoFrame& last() const noexcept { return result_; }
+    /// The last frame's keypoints, descriptors and stereo depths (valid until the next track()).
+    [[nodiscard]] const StereoFrame& last_frame() const noexcept { return previous_; }
+    /// The (previous, current) keypoint indices of the last frame's correspondences, in the
+    /// same order as correspondences().
+    [[nodiscard]] const std::vector<std::pair<int, int>>& keypoint_pairs() const noexcept { return pairs_; }
+    /// Replaces the last frame's pose T_{world<-camera} by a better one (a tracker that refines
+    /// it against a map); the motion model follows, so the next frame is predicted from it.
+    void correct_last_pose(const RigidMotion& world_from_camera) {
+        if (poses_.empty()) return;
+        poses_.back() = world_from_camera;
+        if (poses_.size() >= 2) velocity_ = world_from_camera.inverse() * poses_[poses_.size() - 2];
+    }
     [[nodiscard]] Pipeline& pipeline() noexcept { return pipeline_; }
     [[nodiscard]] const StereoCamera& camera() const noexcept { return camera_; }
 
@@ -121,12 +133,12 @@ private:
     bool match(const StereoFrame& current, bool by_descriptor) {
         double temporal_ms = 0;
         if (!by_descriptor) {
-            frontend_.match(previous_, current, &velocity_, matches_);
+            frontend_.match(previous_, current, &velocity_, matches_, &pairs_);
             temporal_ms += frontend_.last_timings().temporal_ms;
         }
         const bool keep = !by_descriptor && matches_.size() >= config_.min_projection_matches;
         if (!keep) {
-            frontend_.match(previous_, current, nullptr, matches_);
+            frontend_.match(previous_, current, nullptr, matches_, &pairs_);
             temporal_ms += frontend_.last_timings().temporal_ms;
             result_.descriptor_fallback = true;
         }
@@ -153,6 +165,7 @@ private:
     StereoFrame previous_;
     cv::Mat previous_left_, current_left_;
     std::vector<Correspondence> matches_;
+    std::vector<std::pair<int, int>> pairs_;
     FrameData frame_;
     RigidMotion velocity_ = RigidMotion::identity();
     std::vector<RigidMotion> poses_;

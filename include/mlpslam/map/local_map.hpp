@@ -1,0 +1,214 @@
+#pragma once
+/// @file map/local_map.hpp
+/// LocalMap: keyframes and map points with stable ids, their observations, map-point creation
+/// from a keyframe's stereo points (the filters' exclusions respected), retirement and culling.
+/// Eigen only.
+/// @note ORB-SLAM2 Tracking::CreateNewKeyFrame and StereoInitialization, LocalMapping::
+/// MapPointCulling, MapPoint::EraseObservation.
+
+#include <mlpslam/camera.hpp>
+#include <mlpslam/error.hpp>
+#include <mlpslam/map/point_geometry.hpp>
+#include <mlpslam/map/types.hpp>
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <utility>
+#include <vector>
+
+namespace mlpslam {
+
+/// Settings of LocalMap; the defaults are ORB-SLAM2's stereo settings.
+struct LocalMapConfig {
+    ScalePyramid pyramid;                    ///< the frontend's pyramid
+    /// Close points are nearer than this many baselines (ORB-SLAM2's ThDepth = 35 for KITTI).
+    double close_depth_baselines = 35.0;
+    /// A new keyframe creates points from its close stereo keypoints, then from farther ones
+    /// until it observes this many (ORB-SLAM2's 100-point rule).
+    std::size_t min_keyframe_points = 100;
+    /// Culling: a point found in fewer than this fraction of the frames that saw it is retired.
+    double min_found_ratio = 0.25;
+    /// Culling: two keyframes after its creation, a point with an observation weight (2 per
+    /// stereo, 1 per mono observation) at most this is retired (ORB-SLAM2's cnThObs = 3 for stereo:
+    /// one keyframe's stereo observation is not enough).
+    int max_culled_observation_weight = 3;
+    /// A point stays on the recently created list, open to culling, for this many keyframes.
+    std::size_t recent_keyframes = 3;
+
+    void validate() const {
+        if (!(pyramid.scale_factor > 1.0) || pyramid.levels < 1 || !(close_depth_baselines > 0.0) ||
+            !(min_found_ratio >= 0.0 && min_found_ratio <= 1.0) || recent_keyframes < 1)
+            throw InvalidArgument("LocalMapConfig: scale_factor > 1, levels >= 1, close_depth_baselines > 0, "
+                                  "min_found_ratio in [0, 1], recent_keyframes >= 1");
+    }
+};
+
+/// Keyframes and map points. Ids are indices into the storage and are never reused: retired
+/// points stay (flag `bad`) so every id handed out stays valid. Not thread-safe.
+class LocalMap {
+public:
+    /// @throws InvalidArgument for an invalid camera or configuration.
+    explicit LocalMap(StereoCamera camera, LocalMapConfig config = {}) : camera_(camera), config_(config) {
+        if (!camera.is_valid()) throw InvalidArgument("LocalMap: invalid stereo camera");
+        config_.validate();
+    }
+
+    [[nodiscard]] const StereoCamera& camera() const noexcept { return camera_; }
+    [[nodiscard]] const LocalMapConfig& config() const noexcept { return config_; }
+    /// Depth below which a stereo point is close: close_depth_baselines x baseline.
+    [[nodiscard]] double close_depth_m() const noexcept { return config_.close_depth_baselines * camera_.baseline_m; }
+
+    [[nodiscard]] std::span<const KeyFrame> keyframes() const noexcept { return keyframes_; }
+    [[nodiscard]] std::span<const MapPoint> points() const noexcept { return points_; }
+    [[nodiscard]] const KeyFrame& keyframe(MapId id) const { return keyframes_[id]; }
+    [[nodiscard]] KeyFrame& keyframe(MapId id) { return keyframes_[id]; }
+    [[nodiscard]] const MapPoint& point(MapId id) const { return points_[id]; }
+    [[nodiscard]] MapPoint& point(MapId id) { return points_[id]; }
+    [[nodiscard]] bool empty() const noexcept { return keyframes_.empty(); }
+    /// The newest keyframe (kNoMapId when empty).
+    [[nodiscard]] MapId last_keyframe() const noexcept {
+        return keyframes_.empty() ? kNoMapId : static_cast<MapId>(keyframes_.size() - 1);
+    }
+    /// Map points not retired.
+    [[nodiscard]] std::size_t good_point_count() const noexcept { return good_points_; }
+    /// Points the last add_keyframe created.
+    [[nodiscard]] std::size_t last_created_points() const noexcept { return last_created_; }
+    /// Points retired so far, by any rule.
+    [[nodiscard]] std::size_t retired_point_count() const noexcept { return retired_; }
+
+    /// Adds `frame` as a keyframe. Its matched points (frame.map_points) gain an observation;
+    /// then new points come from its stereo keypoints that are unmatched and not excluded:
+    /// every one when `all_stereo` (the first keyframe), otherwise the close ones, nearest first,
+    /// then farther ones until the keyframe observes min_keyframe_points points.
+    /// Returns the keyframe's id.
+    MapId add_keyframe(const MapFrame& frame, bool all_stereo) {
+        const auto id = static_cast<MapId>(keyframes_.size());
+        KeyFrame& kf = keyframes_.emplace_back();
+        kf.id = id;
+        kf.frame_index = frame.index;
+        kf.camera_from_world = frame.camera_from_world;
+        kf.keypoints = frame.keypoints;
+        kf.excluded = frame.excluded;
+        kf.map_points.assign(frame.keypoints.size(), kNoMapId);
+        std::size_t observed = 0;
+        for (std::size_t i = 0; i < frame.keypoints.size(); ++i) {
+            const MapId p = frame.map_points[i];
+            if (p == kNoMapId || points_[p].bad) continue;
+            add_observation(p, id, static_cast<std::uint32_t>(i));
+            update_point(p);
+            ++observed;
+        }
+        // New points: unmatched, admitted stereo keypoints, nearest first (ties by index).
+        order_.clear();
+        for (std::size_t i = 0; i < kf.keypoints.size(); ++i)
+            if (kf.map_points[i] == kNoMapId && kf.excluded[i] == 0 && kf.keypoints[i].has_depth())
+                order_.emplace_back(kf.keypoints[i].depth_m, static_cast<std::uint32_t>(i));
+        std::sort(order_.begin(), order_.end());
+        last_created_ = 0;
+        const RigidMotion world_from_camera = kf.camera_from_world.inverse();
+        for (const auto& [depth, i] : order_) {
+            if (!all_stereo && depth > close_depth_m() && observed > config_.min_keyframe_points) break;
+            const MapKeypoint& k = kf.keypoints[i];
+            MapPoint& p = points_.emplace_back();
+            p.id = static_cast<MapId>(points_.size() - 1);
+            p.position_world = world_from_camera * camera_.back_project(k.u, k.v, k.depth_m);
+            p.first_keyframe = id;
+            p.first_frame = frame.index;
+            add_observation(p.id, id, i);
+            update_point(p.id);
+            recent_.push_back(p.id);
+            ++good_points_;
+            ++last_created_;
+            ++observed;
+        }
+        return id;
+    }
+
+    /// Records that keypoint `keypoint` of keyframe `kf` observes point `p`.
+    void add_observation(MapId p, MapId kf, std::uint32_t keypoint) {
+        MapPoint& point = points_[p];
+        point.observations.push_back({kf, keypoint});
+        point.observation_weight += keyframes_[kf].keypoints[keypoint].has_depth() ? 2 : 1;
+        keyframes_[kf].map_points[keypoint] = p;
+    }
+
+    /// Removes keyframe `kf`'s observation of `p` (a BA outlier); a point left with a weight of
+    /// 2 or less (one stereo view) is retired (ORB-SLAM2's EraseObservation).
+    void erase_observation(MapId p, MapId kf) {
+        MapPoint& point = points_[p];
+        for (std::size_t k = 0; k < point.observations.size(); ++k) {
+            if (point.observations[k].keyframe != kf) continue;
+            const std::uint32_t kp = point.observations[k].keypoint;
+            point.observation_weight -= keyframes_[kf].keypoints[kp].has_depth() ? 2 : 1;
+            keyframes_[kf].map_points[kp] = kNoMapId;
+            point.observations.erase(point.observations.begin() + static_cast<std::ptrdiff_t>(k));
+            break;
+        }
+        if (point.observation_weight <= 2) retire(p);
+        else update_point(p);
+    }
+
+    /// Retires `p`: its keyframes forget it; the id stays valid with `bad` set.
+    void retire(MapId p) {
+        MapPoint& point = points_[p];
+        if (point.bad) return;
+        point.bad = true;
+        for (const MapObservation& o : point.observations) keyframes_[o.keyframe].map_points[o.keypoint] = kNoMapId;
+        point.observations.clear();
+        point.observation_weight = 0;
+        --good_points_;
+        ++retired_;
+    }
+
+    /// Recomputes a point's descriptor, viewing direction and distance range.
+    void update_point(MapId p) { update_point_geometry(points_[p], keyframes_, config_.pyramid, scratch_); }
+
+    /// ORB-SLAM2's MapPointCulling, run after keyframe `current` was added: a recently created
+    /// point is retired when found / visible < min_found_ratio, or when two keyframes after its
+    /// creation its observation weight is at most max_culled_observation_weight; after
+    /// recent_keyframes keyframes it leaves the list. Returns the points retired.
+    std::size_t cull_recent_points(MapId current) {
+        std::size_t culled = 0;
+        std::size_t kept = 0;
+        for (const MapId id : recent_) {
+            MapPoint& p = points_[id];
+            if (p.bad) continue;
+            const std::size_t age = current - p.first_keyframe;
+            if (p.found_ratio() < config_.min_found_ratio ||
+                (age >= 2 && p.observation_weight <= config_.max_culled_observation_weight)) {
+                retire(id);
+                ++culled;
+                continue;
+            }
+            if (age >= config_.recent_keyframes) continue;
+            recent_[kept++] = id;
+        }
+        recent_.resize(kept);
+        return culled;
+    }
+
+    /// Points of keyframe `kf` with an observation weight of at least `min_weight` (ORB-SLAM2's
+    /// TrackedMapPoints).
+    [[nodiscard]] std::size_t tracked_points(MapId kf, int min_weight) const noexcept {
+        std::size_t n = 0;
+        for (const MapId p : keyframes_[kf].map_points)
+            n += p != kNoMapId && !points_[p].bad && points_[p].observation_weight >= min_weight;
+        return n;
+    }
+
+private:
+    StereoCamera camera_;
+    LocalMapConfig config_;
+    std::vector<KeyFrame> keyframes_;
+    std::vector<MapPoint> points_;
+    std::vector<MapId> recent_;
+    std::vector<std::pair<float, std::uint32_t>> order_;
+    DescriptorScratch scratch_;
+    std::size_t good_points_ = 0;
+    std::size_t last_created_ = 0;
+    std::size_t retired_ = 0;
+};
+
+}  // namespace mlpslam

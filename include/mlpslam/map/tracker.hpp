@@ -1,0 +1,285 @@
+#pragma once
+/// @file map/tracker.hpp
+/// LocalMapTracker: tracks a frame against the local map and maintains the map, with the
+/// filters' verdicts (MapFrame::excluded) deciding what is matched and what becomes a map point.
+/// Per frame: the previous frame's map points carried over the frame-to-frame matches, the local
+/// window, the projection search, PoseOptimizer from the predicted pose, retirement by dynamic
+/// votes and by repeated pose outliers; then the keyframe decision, point creation, culling and
+/// local bundle adjustment through any LocalBundleAdjuster. Eigen only.
+/// @note Design section 9; ORB-SLAM2 Tracking::TrackLocalMap, CreateNewKeyFrame and
+/// LocalMapping::Run (synchronous here).
+
+#include <mlpslam/camera.hpp>
+#include <mlpslam/map/bundle.hpp>
+#include <mlpslam/map/bundle_window.hpp>
+#include <mlpslam/map/keyframe_policy.hpp>
+#include <mlpslam/map/local_map.hpp>
+#include <mlpslam/map/local_window.hpp>
+#include <mlpslam/map/projection_search.hpp>
+#include <mlpslam/map/types.hpp>
+#include <mlpslam/pose/solver.hpp>
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace mlpslam {
+
+/// Settings of LocalMapTracker.
+struct LocalMapTrackerConfig {
+    LocalMapConfig map;
+    LocalWindowConfig window;
+    ProjectionSearchConfig search;
+    KeyFramePolicy keyframes;
+    BundleWindowConfig bundle;
+    PoseOptimizerConfig pose;
+    /// Fewer pose inliers than this and tracking the map failed (ORB-SLAM2: 30).
+    std::size_t min_inliers = 30;
+    /// A point is retired once it has this many dynamic votes (its match landed on a keypoint
+    /// the filters refused) and the votes reach dynamic_vote_ratio of the frames it was found in.
+    std::uint32_t dynamic_votes_to_retire = 3;
+    double dynamic_vote_ratio = 0.5;
+    /// A point that is a pose outlier in this many consecutive frames it was matched in is
+    /// retired (its reprojection error against the tracked poses keeps growing).
+    std::uint32_t outlier_streak_to_retire = 3;
+};
+
+/// What LocalMapTracker::track did with one frame.
+struct MapTrackReport {
+    bool ok = false;                ///< the pose came from the map (else it is the prediction)
+    std::string_view failure;       ///< why not, when !ok
+    std::size_t carried = 0;        ///< matches carried over from the previous frame
+    std::size_t searched = 0;       ///< matches of the projection search
+    std::size_t in_frustum = 0;
+    std::size_t local_keyframes = 0;
+    std::size_t local_points = 0;
+    std::size_t inliers = 0;        ///< map points the pose kept
+    std::size_t dynamic_votes = 0;  ///< votes cast this frame
+    std::size_t retired_dynamic = 0;   ///< points retired by their votes
+    std::size_t retired_outliers = 0;  ///< points retired as repeated pose outliers
+    bool keyframe = false;          ///< the frame became a keyframe
+    std::size_t new_points = 0;     ///< points it created
+    std::size_t culled = 0;         ///< recent points culled after it
+    bool bundle_adjusted = false;   ///< local BA ran and succeeded
+    std::size_t ba_outliers = 0;    ///< observations local BA dropped
+    std::string ba_failure;         ///< the adjuster's reason when it ran and failed
+    double track_ms = 0;            ///< carrying, window, search, pose, retirement, decision
+    double mapping_ms = 0;          ///< keyframe insertion and culling
+    double ba_ms = 0;               ///< local BA (filling, solving, writing back)
+};
+
+/// Tracks frames against a local map it builds. Poses are T_{camera<-world}; world = the first
+/// frame's camera unless the first prediction says otherwise. Not thread-safe.
+class LocalMapTracker {
+public:
+    /// @throws InvalidArgument for an invalid camera or configuration.
+    LocalMapTracker(StereoCamera camera, LocalMapTrackerConfig config = {})
+        : config_(config), map_(camera, config.map), window_(config.window), search_(config.search),
+          optimizer_(config.pose), bundle_(config.bundle) {
+        config_.keyframes.validate();
+    }
+
+    /// Tracks `frame` (keypoints and exclusions filled; map_points cleared): `from_previous`
+    /// holds the (previous keypoint, current keypoint) pairs of the frame-to-frame matches,
+    /// `predicted` the pose to start from. Writes frame.map_points and frame.camera_from_world
+    /// (the prediction when tracking fails). The first frame becomes the first keyframe with a
+    /// point per admitted stereo keypoint. A failed frame becomes a keyframe that seeds new points,
+    /// so the map recovers.
+    template <LocalBundleAdjuster Adjuster>
+    const MapTrackReport& track(MapFrame& frame, std::span<const std::pair<int, int>> from_previous,
+                                const RigidMotion& predicted, Adjuster& adjuster) {
+        const auto t0 = Clock::now();
+        report_ = MapTrackReport{};
+        frame.camera_from_world = predicted;
+        if (map_.empty()) {
+            report_.ok = true;
+            report_.track_ms = ms_since(t0);
+            insert_keyframe(frame, true, adjuster);
+            return report_;
+        }
+        carry_over(frame, from_previous);
+        window_.collect(map_, frame, map_.last_keyframe());
+        report_.local_keyframes = window_.keyframes().size();
+        report_.local_points = window_.points().size();
+        search_.index(frame);
+        const ProjectionSearchStats stats = search_.search(map_, window_.points(), frame);
+        report_.searched = stats.matched;
+        report_.in_frustum = stats.in_frustum;
+        report_.dynamic_votes += stats.dynamic_votes;
+        solve_pose(frame, predicted);
+        retire_voted();
+        const bool keyframe = report_.ok ? need_keyframe(config_.keyframes, evidence(frame))
+                                         : frame.index > map_.keyframe(map_.last_keyframe()).frame_index;
+        report_.track_ms = ms_since(t0);
+        if (keyframe) insert_keyframe(frame, !report_.ok, adjuster);
+        else previous_map_points_.assign(frame.map_points.begin(), frame.map_points.end());
+        return report_;
+    }
+
+    [[nodiscard]] const LocalMap& map() const noexcept { return map_; }
+    [[nodiscard]] const LocalMapTrackerConfig& config() const noexcept { return config_; }
+    [[nodiscard]] const MapTrackReport& last_report() const noexcept { return report_; }
+
+private:
+    using Clock = std::chrono::steady_clock;
+    [[nodiscard]] static double ms_since(Clock::time_point t) noexcept {
+        return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+    }
+
+    void vote(MapId id) {
+        ++map_.point(id).dynamic_votes;
+        ++report_.dynamic_votes;
+        voted_.push_back(id);
+    }
+
+    // The previous frame's map points follow the frame-to-frame matches (ORB-SLAM2's motion-model
+    // tracking); a match onto a refused keypoint is a dynamic vote instead.
+    void carry_over(MapFrame& frame, std::span<const std::pair<int, int>> from_previous) {
+        voted_.clear();
+        for (const auto& [ip, ic] : from_previous) {
+            if (ip < 0 || ic < 0 || static_cast<std::size_t>(ip) >= previous_map_points_.size() ||
+                static_cast<std::size_t>(ic) >= frame.keypoints.size())
+                continue;
+            const MapId id = previous_map_points_[static_cast<std::size_t>(ip)];
+            if (id == kNoMapId || map_.point(id).bad) continue;
+            MapPoint& p = map_.point(id);
+            const auto k = static_cast<std::size_t>(ic);
+            if (frame.excluded[k] != 0) {
+                vote(id);
+                continue;
+            }
+            if (frame.map_points[k] != kNoMapId || p.matched_in_frame == frame.index) continue;
+            frame.map_points[k] = id;
+            p.matched_in_frame = frame.index;
+            ++p.visible;
+            ++report_.carried;
+        }
+    }
+
+    // PoseOptimizer on the matched points, expressed in the predicted camera, from identity.
+    void solve_pose(MapFrame& frame, const RigidMotion& predicted) {
+        const StereoCamera& cam = map_.camera();
+        points_.clear();
+        point_keypoint_.clear();
+        for (std::size_t k = 0; k < frame.keypoints.size(); ++k) {
+            const MapId id = frame.map_points[k];
+            if (id == kNoMapId) continue;
+            const Eigen::Vector3d x = predicted * map_.point(id).position_world;
+            if (!(x.z() > 1e-3)) {
+                frame.map_points[k] = kNoMapId;
+                continue;
+            }
+            const MapKeypoint& kp = frame.keypoints[k];
+            Correspondence c;
+            const Eigen::Vector2d uv = cam.project(x);
+            c.u1 = static_cast<float>(uv.x());
+            c.v1 = static_cast<float>(uv.y());
+            c.depth1_m = static_cast<float>(x.z());
+            c.u2 = kp.u;
+            c.v2 = kp.v;
+            c.octave = kp.octave;
+            c.right_u2 = kp.has_depth() ? kp.right_u : std::numeric_limits<float>::quiet_NaN();
+            points_.push_back(c);
+            point_keypoint_.push_back(static_cast<std::uint32_t>(k));
+        }
+        use_.assign(points_.size(), 1);
+        const PoseEstimate e = optimizer_.solve(cam, points_, use_, RigidMotion::identity());
+        if (!e.ok || e.inliers < config_.min_inliers) {
+            report_.failure = !e.ok ? e.failure_text() : "too few local-map inliers";
+            report_.inliers = e.ok ? e.inliers : 0;
+            for (auto& m : frame.map_points) m = kNoMapId;
+            return;
+        }
+        report_.ok = true;
+        report_.inliers = e.inliers;
+        frame.camera_from_world = e.motion * predicted;
+        const auto inliers = optimizer_.inliers();
+        for (std::size_t j = 0; j < points_.size(); ++j) {
+            const std::size_t k = point_keypoint_[j];
+            MapPoint& p = map_.point(frame.map_points[k]);
+            if (inliers[j] != 0) {
+                ++p.found;
+                p.outlier_streak = 0;
+                continue;
+            }
+            frame.map_points[k] = kNoMapId;
+            if (++p.outlier_streak >= config_.outlier_streak_to_retire) {
+                map_.retire(p.id);
+                ++report_.retired_outliers;
+            }
+        }
+    }
+
+    void retire_voted() {
+        auto check = [&](MapId id) {
+            const MapPoint& p = map_.point(id);
+            if (p.bad || p.dynamic_votes < config_.dynamic_votes_to_retire ||
+                p.dynamic_votes < config_.dynamic_vote_ratio * p.found)
+                return;
+            map_.retire(id);
+            ++report_.retired_dynamic;
+        };
+        for (const MapId id : voted_) check(id);
+        for (const MapId id : window_.points()) check(id);
+    }
+
+    [[nodiscard]] KeyFrameEvidence evidence(const MapFrame& frame) const {
+        KeyFrameEvidence e;
+        e.frames_since_last = frame.index - map_.keyframe(map_.last_keyframe()).frame_index;
+        e.keyframes = map_.keyframes().size();
+        e.inliers = report_.inliers;
+        if (window_.reference() != kNoMapId)
+            e.reference_tracked = map_.tracked_points(window_.reference(), e.keyframes > 2 ? 3 : 2);
+        const double close = map_.close_depth_m();
+        for (std::size_t k = 0; k < frame.keypoints.size(); ++k) {
+            const MapKeypoint& kp = frame.keypoints[k];
+            if (!kp.has_depth() || kp.depth_m > close) continue;
+            if (frame.map_points[k] != kNoMapId) ++e.close_tracked;
+            else if (frame.excluded[k] == 0) ++e.close_untracked;
+        }
+        return e;
+    }
+
+    template <class Adjuster>
+    void insert_keyframe(MapFrame& frame, bool all_stereo, Adjuster& adjuster) {
+        const auto t0 = Clock::now();
+        const MapId kf = map_.add_keyframe(frame, all_stereo);
+        report_.keyframe = true;
+        report_.new_points = map_.last_created_points();
+        report_.culled = map_.cull_recent_points(kf);
+        report_.mapping_ms = ms_since(t0);
+        if constexpr (kRunsBundleAdjustment<Adjuster>) {
+            const auto t1 = Clock::now();
+            bundle_.fill(map_, kf, window_, problem_);
+            const BundleResult r = adjuster.adjust(problem_);
+            report_.bundle_adjusted = r.ok;
+            if (!r.ok) report_.ba_failure = r.failure;
+            report_.ba_outliers = bundle_.apply(map_, problem_, r);
+            report_.ba_ms = ms_since(t1);
+        }
+        const KeyFrame& k = map_.keyframe(kf);
+        frame.camera_from_world = k.camera_from_world;
+        frame.map_points.assign(k.map_points.begin(), k.map_points.end());
+        previous_map_points_.assign(k.map_points.begin(), k.map_points.end());
+    }
+
+    LocalMapTrackerConfig config_;
+    LocalMap map_;
+    LocalWindow window_;
+    ProjectionSearch search_;
+    PoseOptimizer optimizer_;
+    BundleWindow bundle_;
+    BundleProblem problem_;
+    MapTrackReport report_;
+    std::vector<MapId> previous_map_points_, voted_;
+    std::vector<Correspondence> points_;
+    std::vector<std::uint32_t> point_keypoint_;
+    std::vector<std::uint8_t> use_;
+};
+
+}  // namespace mlpslam
