@@ -27,6 +27,7 @@ namespace {
 struct RunCommandOptions {
     std::string kitti_raw, drive, kitti_odom, seq;
     std::string mode = "full";
+    std::string tracker = "map";
     std::string out;
     std::string model;
     std::string boxes;
@@ -58,7 +59,7 @@ void report(Context& context, const RunCommandOptions& o, const kitti::StereoSeq
     const double mean_inliers =
         run.frames.size() > 1 ? static_cast<double>(fine_inliers) / static_cast<double>(run.frames.size() - 1) : 0.0;
     if (o.json) {
-        nlohmann::json j{{"sequence", sequence.name}, {"mode", o.mode},        {"frames", run.frames.size()},
+        nlohmann::json j{{"sequence", sequence.name}, {"mode", o.mode}, {"tracker", o.tracker}, {"frames", run.frames.size()},
                          {"out", o.out},              {"failures", nlohmann::json::array()},
                          {"descriptor_fallbacks", fallbacks}, {"mean_fine_inliers", mean_inliers}};
         for (const auto& f : run.failures) j["failures"].push_back({{"frame", f.frame}, {"reason", f.reason}});
@@ -66,6 +67,16 @@ void report(Context& context, const RunCommandOptions& o, const kitti::StereoSeq
         for (std::size_t m = 0; m < kitti::kRunModuleCount; ++m)
             ms[std::string(kitti::kRunModuleNames[m])] = {{"median", times[m].median_ms}, {"p90", times[m].p90_ms}};
         j["ms"] = ms;
+        if (run.local_map) {
+            const auto ba = run.local_ba_per_keyframe();
+            const auto& last = run.frames.back();
+            j["local_map"] = {{"keyframes", last.keyframes}, {"map_points", last.map_points},
+                              {"bundle_adjustment", run.bundle_adjustment},
+                              {"local_ba_ms_per_keyframe", {{"median", ba.median_ms}, {"p90", ba.p90_ms}}},
+                              {"map_failures", nlohmann::json::array()}};
+            for (const auto& f : run.map_failures)
+                j["local_map"]["map_failures"].push_back({{"frame", f.frame}, {"reason", f.reason}});
+        }
         if (eval) {
             j["ate_rmse_m"] = eval->ate_rmse_m;
             j["rpe_trans_m"] = eval->rpe.translation_rmse_m;
@@ -89,6 +100,10 @@ void report(Context& context, const RunCommandOptions& o, const kitti::StereoSeq
     out << "failed frames: " << run.failures.size();
     for (const auto& f : run.failures) out << "  [" << f.frame << ": " << f.reason << "]";
     out << "\ndescriptor fallbacks: " << fallbacks << "  mean fine-pose inliers: " << mean_inliers << '\n';
+    if (run.local_map)
+        out << "local map: " << run.frames.back().keyframes << " keyframes, " << run.frames.back().map_points
+            << " map points, " << run.map_failures.size() << " frames not tracked on the map, local BA "
+            << (run.bundle_adjustment ? "on" : "off (no adjuster in this build)") << '\n';
     if (eval) {
         out << "ate_rmse_m: " << eval->ate_rmse_m << "  rpe_trans_m: " << eval->rpe.translation_rmse_m
             << "  rpe_rot_deg: " << eval->rpe.rotation_rmse_deg;
@@ -124,6 +139,7 @@ void run_command(Context& context, const RunCommandOptions& o) {
     config.features = o.features;
     config.max_depth_m = o.max_depth_m;
     config.seed = o.seed;
+    config.tracker = o.tracker;
     config.validate();
     check_output(o.out, "--out");
     if (!o.figure_out.empty()) check_output(o.figure_out, "--figure-out");
@@ -161,6 +177,8 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
     cmd->add_option("--kitti-odom", o->kitti_odom, "KITTI odometry root (holding sequences/ and poses/)");
     cmd->add_option("--seq", o->seq, "Odometry sequence name (00, 01, ...)");
     cmd->add_option("--mode", o->mode, "none, oracle, boxdrop, boxes, mlp, full, or epipolar, pointslot, cfp (full with that rule)")->capture_default_str();
+    cmd->add_option("--tracker", o->tracker, "map (local map, keyframes, local BA) or frame (frame to frame)")
+        ->capture_default_str();
     cmd->add_option("--out", o->out, "Trajectory to write (KITTI poses, camera-to-world)")->required();
     cmd->add_option("--model", o->model, "MLP weights for the modes mlp and full");
     cmd->add_option("--fit-on", o->fit_on, "Labelled CSV whose training split fits the rule of epipolar, pointslot, cfp");

@@ -12,6 +12,7 @@
 #include <mlpslam/kitti/sequence.hpp>
 #include <mlpslam/mlp_batch.hpp>
 #include <mlpslam/mlp_io.hpp>
+#include <mlpslam/opencv/local_map_vo.hpp>
 #include <mlpslam/opencv/stereo_vo.hpp>
 #include <mlpslam/pipeline.hpp>
 #include <mlpslam/pose.hpp>
@@ -43,6 +44,10 @@ struct VoRunConfig {
     int features = 2000;           ///< ORB features per image
     double max_depth_m = 0.0;      ///< farthest stereo depth (0: a disparity of 1 px)
     std::uint64_t seed = 0;        ///< seed of the RANSAC initialiser
+    /// "map": opencv::LocalMapVo (tracking against a local map, the filters deciding the map
+    /// points; local BA when the build has an adjuster); "frame": opencv::StereoVo (frame to
+    /// frame). See docs/local_map.md for the numbers behind the default.
+    std::string tracker = "map";
 
     /// The rule named by `mode`, or empty.
     [[nodiscard]] std::string_view rule() const noexcept {
@@ -67,6 +72,8 @@ struct VoRunConfig {
             throw InvalidArgument("mode '" + mode + "' needs MLP weights (--model, see mlpslam train)");
         if (features < 100 || features > 100000)
             throw InvalidArgument("features per image " + std::to_string(features) + " is outside [100, 100000]");
+        if (tracker != "map" && tracker != "frame")
+            throw InvalidArgument("unknown tracker '" + tracker + "' (map, frame)");
         if (!(max_depth_m >= 0.0) || max_depth_m == std::numeric_limits<double>::infinity())
             throw InvalidArgument("max depth " + std::to_string(max_depth_m) + " m is not finite and >= 0");
     }
@@ -92,7 +99,13 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
     opencv::StereoVoConfig vc;
     vc.frontend.features = config.features;
     vc.frontend.max_depth_m = static_cast<float>(config.max_depth_m);
-    opencv::StereoVo vo(sequence.camera, vc, std::move(pipeline));
+    if (config.tracker == "frame") {
+        opencv::StereoVo vo(sequence.camera, vc, std::move(pipeline));
+        return run_sequence(sequence, vo, options);
+    }
+    opencv::LocalMapVoConfig mc;
+    mc.vo = vc;
+    opencv::LocalMapVo vo(sequence.camera, mc, std::move(pipeline), NoBundleAdjustment{});
     return run_sequence(sequence, vo, options);
 }
 

@@ -11,6 +11,8 @@
 #include <mlpslam/map/local_window.hpp>
 #include <mlpslam/map/types.hpp>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <concepts>
 #include <cstddef>
@@ -131,7 +133,9 @@ public:
             problem.points_world.size() != point_ids_.size())
             return 0;
         for (std::size_t k = 0; k < keyframe_ids_.size(); ++k)
-            if (problem.keyframe_fixed[k] == 0) map.keyframe(keyframe_ids_[k]).camera_from_world = problem.keyframe_poses[k];
+            if (problem.keyframe_fixed[k] == 0) map.keyframe(keyframe_ids_[k]).camera_from_world = {
+                    Eigen::Quaterniond(problem.keyframe_poses[k].rotation).normalized().toRotationMatrix(),
+                    problem.keyframe_poses[k].translation};
         for (std::size_t j = 0; j < point_ids_.size(); ++j) map.point(point_ids_[j]).position_world = problem.points_world[j];
         std::size_t erased = 0;
         if (result.observation_inlier.size() == problem.observations.size())

@@ -28,6 +28,11 @@ struct LocalMapConfig {
     /// A new keyframe creates points from its close stereo keypoints, then from farther ones
     /// until it observes this many (ORB-SLAM2's 100-point rule).
     std::size_t min_keyframe_points = 100;
+    /// Every admitted stereo keypoint of a keyframe becomes a point, far ones too. ORB-SLAM2
+    /// makes far points by triangulating matches between neighbouring keyframes in local
+    /// mapping, which this map does not do; its stereo depth stands in, and culling keeps only
+    /// the ones a second keyframe sees. false: the close-first, 100-point rule alone.
+    bool far_points = true;
     /// Culling: a point found in fewer than this fraction of the frames that saw it is retired.
     double min_found_ratio = 0.25;
     /// Culling: two keyframes after its creation, a point with an observation weight (2 per
@@ -109,7 +114,8 @@ public:
         last_created_ = 0;
         const RigidMotion world_from_camera = kf.camera_from_world.inverse();
         for (const auto& [depth, i] : order_) {
-            if (!all_stereo && depth > close_depth_m() && observed > config_.min_keyframe_points) break;
+            if (!all_stereo && !config_.far_points && depth > close_depth_m() && observed > config_.min_keyframe_points)
+                break;
             const MapKeypoint& k = kf.keypoints[i];
             MapPoint& p = points_.emplace_back();
             p.id = static_cast<MapId>(points_.size() - 1);

@@ -19,6 +19,8 @@
 #include <mlpslam/map/types.hpp>
 #include <mlpslam/pose/solver.hpp>
 
+#include <Eigen/Geometry>
+
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -29,6 +31,15 @@
 #include <vector>
 
 namespace mlpslam {
+namespace detail {
+
+/// `m` with its rotation projected back onto SO(3) (a unit quaternion), so chained poses do not
+/// drift away from orthonormality.
+[[nodiscard]] inline RigidMotion orthonormalized(const RigidMotion& m) {
+    return {Eigen::Quaterniond(m.rotation).normalized().toRotationMatrix(), m.translation};
+}
+
+}  // namespace detail
 
 /// Settings of LocalMapTracker.
 struct LocalMapTrackerConfig {
@@ -95,7 +106,7 @@ public:
                                 const RigidMotion& predicted, Adjuster& adjuster) {
         const auto t0 = Clock::now();
         report_ = MapTrackReport{};
-        frame.camera_from_world = predicted;
+        frame.camera_from_world = detail::orthonormalized(predicted);
         if (map_.empty()) {
             report_.ok = true;
             report_.track_ms = ms_since(t0);
@@ -197,7 +208,7 @@ private:
         }
         report_.ok = true;
         report_.inliers = e.inliers;
-        frame.camera_from_world = e.motion * predicted;
+        frame.camera_from_world = detail::orthonormalized(e.motion * predicted);
         const auto inliers = optimizer_.inliers();
         for (std::size_t j = 0; j < points_.size(); ++j) {
             const std::size_t k = point_keypoint_[j];

@@ -1,0 +1,129 @@
+// LocalMapVo on the first frames of the shared KITTI raw drive and on a simulated junction: it
+// tracks, the filters' refused keypoints never become map points, and it is deterministic.
+
+#include <catch2/catch.hpp>
+
+#include <mlpslam/kitti/run.hpp>
+#include <mlpslam/kitti/sequence.hpp>
+#include <mlpslam/kitti/sim_writer.hpp>
+#include <mlpslam/opencv/local_map_vo.hpp>
+#include <mlpslam/pipeline.hpp>
+#include <mlpslam/pose.hpp>
+#include <mlpslam/sim/sequence.hpp>
+#include <mlpslam/trajectory.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace mlpslam;
+
+namespace {
+
+const fs::path kDateDir = fs::path(MLPSLAM_SHARED_DATA_DIR) / "kitti_raw" / "2011_09_26";
+const std::string kDrive = "2011_09_26_drive_0001_sync";
+
+kitti::StereoSequence drive_frames(std::size_t first, std::size_t count) {
+    INFO("shared KITTI raw drive missing: " << (kDateDir / kDrive).string());
+    REQUIRE(fs::is_directory(kDateDir / kDrive));
+    kitti::StereoSequence s = kitti::raw_sequence(kDateDir, kDrive, true);
+    s.restrict_frames(first, count);
+    return s;
+}
+
+auto make_vo(const StereoCamera& camera, FilterMode mode) {
+    PipelineConfig pc;
+    pc.mode = mode;
+    FilterPipeline pipeline(pc, NoClassifier{}, RobustPoseSolver(RobustPoseSolverConfig{}));
+    return opencv::LocalMapVo(camera, opencv::LocalMapVoConfig{}, std::move(pipeline));
+}
+
+/// Runs the VO over `s`, checking on every frame that no refused keypoint holds a map point and,
+/// with `refused_box`, that no keypoint inside such a box of its frame does (the mode's rule).
+template <class Vo, class RefusedBox>
+kitti::SequenceRun run_checked(const kitti::StereoSequence& s, Vo& vo, RefusedBox refused_box) {
+    std::size_t violations = 0, in_box_keypoints = 0;
+    kitti::RunOptions options;
+    options.score_labels = false;
+    options.on_frame = [&](std::size_t t, const kitti::StereoImages&, const FrameData&) {
+        const MapFrame& f = vo.map_frame();
+        for (std::size_t k = 0; k < f.keypoints.size(); ++k) {
+            if (f.excluded[k] != 0 && f.map_points[k] != kNoMapId) ++violations;
+            for (std::size_t b = 0; b < s.boxes[t].size(); ++b)
+                if (refused_box(t, b) && s.boxes[t][b].box.contains(f.keypoints[k].u, f.keypoints[k].v)) {
+                    ++in_box_keypoints;
+                    if (f.map_points[k] != kNoMapId) ++violations;
+                }
+        }
+    };
+    kitti::SequenceRun run = kitti::run_sequence(s, vo, options);
+    CHECK(violations == 0);
+    // Every keyframe's map points sit on admitted keypoints.
+    for (const KeyFrame& kf : vo.map().keyframes())
+        for (std::size_t k = 0; k < kf.keypoints.size(); ++k)
+            if (kf.excluded[k] != 0) CHECK(kf.map_points[k] == kNoMapId);
+    (void)in_box_keypoints;
+    return run;
+}
+
+}  // namespace
+
+TEST_CASE("LocalMapVo tracks the first frames of the shared drive against its map", "[localmap][real]") {
+    const kitti::StereoSequence s = drive_frames(0, 10);
+    auto vo = make_vo(s.camera, FilterMode::BoxDrop);
+    const kitti::SequenceRun run = run_checked(s, vo, [&](std::size_t t, std::size_t b) {
+        return is_potentially_dynamic(s.boxes[t][b].object_class);
+    });
+    REQUIRE(run.frames.size() == 10);
+    CHECK(run.local_map);
+    CHECK_FALSE(run.bundle_adjustment);  // NoBundleAdjustment
+    CHECK(run.failures.empty());
+    CHECK(run.map_failures.empty());
+    for (std::size_t t = 1; t < run.frames.size(); ++t) {
+        CHECK(run.frames[t].map_tracked);
+        CHECK(run.frames[t].map_inliers > 200);
+    }
+    CHECK(run.frames.back().keyframes >= 2);
+    CHECK(run.frames.back().map_points > 1000);
+    const TrajectoryEvaluation e = evaluate_trajectory(s.ground_truth, run.poses, TrajectoryEvaluationOptions{});
+    CHECK(e.ate_rmse_m < 0.05);
+    CHECK(e.rpe.translation_rmse_m < 0.05);
+}
+
+TEST_CASE("LocalMapVo gives the same trajectory twice", "[localmap][real]") {
+    const kitti::StereoSequence s = drive_frames(20, 6);
+    std::vector<std::vector<RigidMotion>> poses;
+    for (int k = 0; k < 2; ++k) {
+        auto vo = make_vo(s.camera, FilterMode::None);
+        kitti::RunOptions options;
+        options.score_labels = false;
+        poses.push_back(kitti::run_sequence(s, vo, options).poses);
+    }
+    REQUIRE(poses[0].size() == poses[1].size());
+    for (std::size_t t = 0; t < poses[0].size(); ++t) {
+        CHECK(poses[0][t].rotation == poses[1][t].rotation);
+        CHECK(poses[0][t].translation == poses[1][t].translation);
+    }
+}
+
+TEST_CASE("LocalMapVo on a simulated junction: tracks, movers never become map points", "[localmap][sim]") {
+    const fs::path root = fs::temp_directory_path() / "mlpslam_test_local_map_vo";
+    fs::remove_all(root);
+    sim::SimConfig config;
+    config.scenario = sim::Scenario::Junction, config.seed = 3, config.frames = 8;
+    sim::StereoSimulator simulator(config);
+    (void)kitti::write_simulated_sequence(simulator, root, "00");
+    const kitti::StereoSequence s = kitti::odometry_sequence(root, "00");
+    REQUIRE(s.has_boxes());
+    auto vo = make_vo(s.camera, FilterMode::Oracle);
+    const kitti::SequenceRun run =
+        run_checked(s, vo, [&](std::size_t t, std::size_t b) { return s.box_is_moving[t][b] != 0; });
+    CHECK(run.failures.empty());
+    std::size_t map_tracked = 0;
+    for (const auto& f : run.frames) map_tracked += f.map_tracked;
+    CHECK(map_tracked >= run.frames.size() - 1);
+    const TrajectoryEvaluation e = evaluate_trajectory(s.ground_truth, run.poses, TrajectoryEvaluationOptions{});
+    CHECK(e.ate_rmse_m < 0.1);
+    fs::remove_all(root);
+}
