@@ -12,6 +12,9 @@
 #include <mlpslam/kitti/vo_run.hpp>
 #include <mlpslam/opencv/draw.hpp>
 #include <mlpslam/trajectory.hpp>
+#ifdef MLPSLAM_HAVE_CERES
+#include <mlpslam/ceres/local_ba.hpp>
+#endif
 
 #include <filesystem>
 #include <memory>
@@ -160,7 +163,11 @@ void run_command(Context& context, const RunCommandOptions& o) {
                                                                         frame.boxes, frame.box_is_moving, title));
         };
     }
+#ifdef MLPSLAM_HAVE_CERES
+    const kitti::VoRun result = kitti::run_vo(sequence, config, ro, CeresLocalBundleAdjuster{});
+#else
     const kitti::VoRun result = kitti::run_vo(sequence, config, ro);
+#endif
     progress.finish();
     if (result.rule_test_accuracy && !context.quiet)
         context.err << "mlpslam run: " << o.mode << " fitted on " << o.fit_on << " (test split accuracy "

@@ -10,6 +10,7 @@
 #include <mlpslam/eval/protocol.hpp>
 #include <mlpslam/kitti/run.hpp>
 #include <mlpslam/kitti/sequence.hpp>
+#include <mlpslam/map/bundle_window.hpp>
 #include <mlpslam/mlp_batch.hpp>
 #include <mlpslam/mlp_io.hpp>
 #include <mlpslam/opencv/local_map_vo.hpp>
@@ -88,9 +89,9 @@ struct VoRun {
 
 namespace detail {
 
-template <class Classifier>
+template <class Classifier, class Adjuster>
 SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& config, FilterMode mode,
-                        Classifier classifier, const RunOptions& options) {
+                        Classifier classifier, const RunOptions& options, Adjuster& adjuster) {
     PipelineConfig pc;
     pc.mode = mode;
     RobustPoseSolverConfig solver_config;
@@ -105,7 +106,7 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
     }
     opencv::LocalMapVoConfig mc;
     mc.vo = vc;
-    opencv::LocalMapVo vo(sequence.camera, mc, std::move(pipeline), NoBundleAdjustment{});
+    opencv::LocalMapVo vo(sequence.camera, mc, std::move(pipeline), std::move(adjuster));
     return run_sequence(sequence, vo, options);
 }
 
@@ -115,10 +116,13 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
 /// mode with boxes needs a sequence with boxes), then loads the model or fits the rule (on the
 /// first balanced training split of `fit_on`, ambiguous rows and dynamic rows under 1 px of
 /// motion left out, as Table 1), then tracks every frame.
+/// The local-map tracker adjusts its windows with `adjuster` (CeresLocalBundleAdjuster from
+/// mlpslam/ceres/local_ba.hpp in a build with Ceres; NoBundleAdjustment: no local BA).
 /// @throws InvalidArgument for a configuration the sequence cannot serve; DataError from the
 /// model, the CSV and the images.
-[[nodiscard]] inline VoRun run_vo(const StereoSequence& sequence, const VoRunConfig& config,
-                                  const RunOptions& options = {}) {
+template <LocalBundleAdjuster Adjuster = NoBundleAdjustment>
+[[nodiscard]] VoRun run_vo(const StereoSequence& sequence, const VoRunConfig& config, const RunOptions& options = {},
+                           Adjuster adjuster = {}) {
     config.validate();
     const FilterMode mode = *config.filter_mode();
     if (uses_boxes(mode) && !sequence.has_boxes())
@@ -138,7 +142,7 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
             const eval::MethodRun fitted =
                 eval::run_method(classifier, protocol.parts(0), eval::RunOptions{false, false});
             out.rule_test_accuracy = fitted.confusion.accuracy();
-            out.run = detail::run_vo_with(sequence, config, mode, std::move(classifier), options);
+            out.run = detail::run_vo_with(sequence, config, mode, std::move(classifier), options, adjuster);
         };
         if (rule == "epipolar")
             fit_and_run(EpipolarOnly(scaling));
@@ -147,9 +151,10 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
         else
             fit_and_run(CfpLike(scaling));
     } else if (uses_classifier(mode)) {
-        out.run = detail::run_vo_with(sequence, config, mode, MlpBatchClassifier(load_mlp(config.model)), options);
+        out.run =
+            detail::run_vo_with(sequence, config, mode, MlpBatchClassifier(load_mlp(config.model)), options, adjuster);
     } else {
-        out.run = detail::run_vo_with(sequence, config, mode, NoClassifier{}, options);
+        out.run = detail::run_vo_with(sequence, config, mode, NoClassifier{}, options, adjuster);
     }
     return out;
 }
