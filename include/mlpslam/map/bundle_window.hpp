@@ -42,7 +42,8 @@ static_assert(LocalBundleAdjuster<NoBundleAdjustment>);
 /// Settings of BundleWindow.
 struct BundleWindowConfig {
     /// Keyframes that move: the new one and its best covisible neighbours (ORB-SLAM2 takes every
-    /// covisible keyframe; a fixed count bounds the time per keyframe).
+    /// covisible keyframe; a fixed count bounds the time per keyframe). 5 and 5 halve the time on
+    /// the drive; its ATE then moves with the scale error (docs/local_map.md).
     std::size_t free_keyframes = 10;
     /// Fixed anchor keyframes at most: those that see the window's points most.
     std::size_t max_fixed_keyframes = 10;
