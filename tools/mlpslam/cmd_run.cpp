@@ -14,6 +14,9 @@
 #include <mlpslam/kitti/vo_run.hpp>
 #include <mlpslam/opencv/draw.hpp>
 #include <mlpslam/trajectory.hpp>
+#ifdef MLPSLAM_HAVE_CERES
+#include <mlpslam/ceres/local_ba.hpp>
+#endif
 
 #include <filesystem>
 #include <memory>
@@ -29,6 +32,7 @@ namespace {
 struct RunCommandOptions {
     std::string kitti_raw, drive, kitti_odom, seq;
     std::string mode = "full";
+    std::string tracker = "map";
     std::string out;
     std::string model;
     std::string boxes;
@@ -78,7 +82,7 @@ void report(Context& context, const RunCommandOptions& o, const kitti::StereoSeq
     const double mean_inliers =
         run.frames.size() > 1 ? static_cast<double>(fine_inliers) / static_cast<double>(run.frames.size() - 1) : 0.0;
     if (o.json) {
-        nlohmann::json j{{"sequence", sequence.name}, {"mode", o.mode},        {"frames", run.frames.size()},
+        nlohmann::json j{{"sequence", sequence.name}, {"mode", o.mode}, {"tracker", o.tracker}, {"frames", run.frames.size()},
                          {"out", o.out},              {"failures", nlohmann::json::array()},
                          {"descriptor_fallbacks", fallbacks}, {"mean_fine_inliers", mean_inliers},
                          {"detector", detector_json(o, detector)}};
@@ -87,6 +91,16 @@ void report(Context& context, const RunCommandOptions& o, const kitti::StereoSeq
         for (std::size_t m = 0; m < kitti::kRunModuleCount; ++m)
             ms[std::string(kitti::kRunModuleNames[m])] = {{"median", times[m].median_ms}, {"p90", times[m].p90_ms}};
         j["ms"] = ms;
+        if (run.local_map) {
+            const auto ba = run.local_ba_per_keyframe();
+            const auto& last = run.frames.back();
+            j["local_map"] = {{"keyframes", last.keyframes}, {"map_points", last.map_points},
+                              {"bundle_adjustment", run.bundle_adjustment},
+                              {"local_ba_ms_per_keyframe", {{"median", ba.median_ms}, {"p90", ba.p90_ms}}},
+                              {"map_failures", nlohmann::json::array()}};
+            for (const auto& f : run.map_failures)
+                j["local_map"]["map_failures"].push_back({{"frame", f.frame}, {"reason", f.reason}});
+        }
         if (eval) {
             j["ate_rmse_m"] = eval->ate_rmse_m;
             j["rpe_trans_m"] = eval->rpe.translation_rmse_m;
@@ -116,6 +130,10 @@ void report(Context& context, const RunCommandOptions& o, const kitti::StereoSeq
     out << "failed frames: " << run.failures.size();
     for (const auto& f : run.failures) out << "  [" << f.frame << ": " << f.reason << "]";
     out << "\ndescriptor fallbacks: " << fallbacks << "  mean fine-pose inliers: " << mean_inliers << '\n';
+    if (run.local_map)
+        out << "local map: " << run.frames.back().keyframes << " keyframes, " << run.frames.back().map_points
+            << " map points, " << run.map_failures.size() << " frames not tracked on the map, local BA "
+            << (run.bundle_adjustment ? "on" : "off (no adjuster in this build)") << '\n';
     if (eval) {
         out << "ate_rmse_m: " << eval->ate_rmse_m << "  rpe_trans_m: " << eval->rpe.translation_rmse_m
             << "  rpe_rot_deg: " << eval->rpe.rotation_rmse_deg;
@@ -166,6 +184,7 @@ void run_command(Context& context, const RunCommandOptions& o) {
     config.max_depth_m = o.max_depth_m;
     config.seed = o.seed;
     config.detector = o.detector_config;
+    config.tracker = o.tracker;
     config.validate();
     check_output(o.out, "--out");
     if (!o.figure_out.empty()) check_output(o.figure_out, "--figure-out");
@@ -186,7 +205,11 @@ void run_command(Context& context, const RunCommandOptions& o) {
                                                                         frame.boxes, frame.box_is_moving, title));
         };
     }
+#ifdef MLPSLAM_HAVE_CERES
+    const kitti::VoRun result = kitti::run_vo(sequence, config, ro, CeresLocalBundleAdjuster{});
+#else
     const kitti::VoRun result = kitti::run_vo(sequence, config, ro);
+#endif
     progress.finish();
     if (result.rule_test_accuracy && !context.quiet)
         context.err << "mlpslam run: " << o.mode << " fitted on " << o.fit_on << " (test split accuracy "
@@ -203,6 +226,8 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
     cmd->add_option("--kitti-odom", o->kitti_odom, "KITTI odometry root (holding sequences/ and poses/)");
     cmd->add_option("--seq", o->seq, "Odometry sequence name (00, 01, ...)");
     cmd->add_option("--mode", o->mode, "none, oracle, boxdrop, boxes, mlp, full, or epipolar, pointslot, cfp (full with that rule)")->capture_default_str();
+    cmd->add_option("--tracker", o->tracker, "map (local map, keyframes, local BA) or frame (frame to frame)")
+        ->capture_default_str();
     cmd->add_option("--out", o->out, "Trajectory to write (KITTI poses, camera-to-world)")->required();
     cmd->add_option("--model", o->model,
                     std::string("MLP weights for the modes mlp and full (default: the shipped ") + kDefaultModelName + ")");

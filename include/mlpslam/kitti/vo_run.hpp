@@ -12,8 +12,10 @@
 #include <mlpslam/kitti/detector.hpp>
 #include <mlpslam/kitti/run.hpp>
 #include <mlpslam/kitti/sequence.hpp>
+#include <mlpslam/map/bundle_window.hpp>
 #include <mlpslam/mlp_batch.hpp>
 #include <mlpslam/mlp_io.hpp>
+#include <mlpslam/opencv/local_map_vo.hpp>
 #include <mlpslam/opencv/stereo_vo.hpp>
 #include <mlpslam/pipeline.hpp>
 #include <mlpslam/pose.hpp>
@@ -49,6 +51,10 @@ struct VoRunConfig {
     /// Where the boxes come from: the sequence's own (Ideal) or the detector stand-in over them
     /// (Noisy: NoisyDetector + SortTracker, docs/detection.md).
     DetectorStandInConfig detector;
+    /// "map": opencv::LocalMapVo (tracking against a local map, the filters deciding the map
+    /// points; local BA when the build has an adjuster); "frame": opencv::StereoVo (frame to
+    /// frame). See docs/local_map.md for the numbers behind the default.
+    std::string tracker = "map";
 
     /// The rule named by `mode`, or empty.
     [[nodiscard]] std::string_view rule() const noexcept {
@@ -75,6 +81,8 @@ struct VoRunConfig {
             throw InvalidArgument("mode '" + mode + "' needs MLP weights (--model, see mlpslam train)");
         if (features < 100 || features > 100000)
             throw InvalidArgument("features per image " + std::to_string(features) + " is outside [100, 100000]");
+        if (tracker != "map" && tracker != "frame")
+            throw InvalidArgument("unknown tracker '" + tracker + "' (map, frame)");
         if (!(max_depth_m >= 0.0) || max_depth_m == std::numeric_limits<double>::infinity())
             throw InvalidArgument("max depth " + std::to_string(max_depth_m) + " m is not finite and >= 0");
     }
@@ -90,9 +98,9 @@ struct VoRun {
 
 namespace detail {
 
-template <class Classifier>
+template <class Classifier, class Adjuster>
 SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& config, FilterMode mode,
-                        Classifier classifier, const RunOptions& options) {
+                        Classifier classifier, const RunOptions& options, Adjuster& adjuster) {
     PipelineConfig pc;
     pc.mode = mode;
     RobustPoseSolverConfig solver_config;
@@ -101,7 +109,13 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
     opencv::StereoVoConfig vc;
     vc.frontend.features = config.features;
     vc.frontend.max_depth_m = static_cast<float>(config.max_depth_m);
-    opencv::StereoVo vo(sequence.camera, vc, std::move(pipeline));
+    if (config.tracker == "frame") {
+        opencv::StereoVo vo(sequence.camera, vc, std::move(pipeline));
+        return run_sequence(sequence, vo, options);
+    }
+    opencv::LocalMapVoConfig mc;
+    mc.vo = vc;
+    opencv::LocalMapVo vo(sequence.camera, mc, std::move(pipeline), std::move(adjuster));
     return run_sequence(sequence, vo, options);
 }
 
@@ -111,10 +125,13 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
 /// mode with boxes needs a sequence with boxes), then loads the model or fits the rule (on the
 /// first balanced training split of `fit_on`, ambiguous rows and dynamic rows under 1 px of
 /// motion left out, as Table 1), then tracks every frame.
+/// The local-map tracker adjusts its windows with `adjuster` (CeresLocalBundleAdjuster from
+/// mlpslam/ceres/local_ba.hpp in a build with Ceres; NoBundleAdjustment: no local BA).
 /// @throws InvalidArgument for a configuration the sequence cannot serve; DataError from the
 /// model, the CSV and the images.
-[[nodiscard]] inline VoRun run_vo(const StereoSequence& sequence, const VoRunConfig& config,
-                                  const RunOptions& options = {}) {
+template <LocalBundleAdjuster Adjuster = NoBundleAdjustment>
+[[nodiscard]] VoRun run_vo(const StereoSequence& sequence, const VoRunConfig& config, const RunOptions& options = {},
+                           Adjuster adjuster = {}) {
     config.validate();
     const FilterMode mode = *config.filter_mode();
     if (uses_boxes(mode) && !sequence.has_boxes())
@@ -143,7 +160,7 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
             const eval::MethodRun fitted =
                 eval::run_method(classifier, protocol.parts(0), eval::RunOptions{false, false});
             out.rule_test_accuracy = fitted.confusion.accuracy();
-            out.run = detail::run_vo_with(seq, config, mode, std::move(classifier), options);
+            out.run = detail::run_vo_with(seq, config, mode, std::move(classifier), options, adjuster);
         };
         if (rule == "epipolar")
             fit_and_run(EpipolarOnly(scaling));
@@ -154,9 +171,9 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
     } else if (uses_classifier(mode)) {
         out.run = detail::run_vo_with(seq, config, mode,
                                       MlpBatchClassifier(config.model.empty() ? *config.weights : load_mlp(config.model)),
-                                      options);
+                                      options, adjuster);
     } else {
-        out.run = detail::run_vo_with(seq, config, mode, NoClassifier{}, options);
+        out.run = detail::run_vo_with(seq, config, mode, NoClassifier{}, options, adjuster);
     }
     return out;
 }
