@@ -18,7 +18,7 @@ find_package(pugixml REQUIRED)
 
 set(MLPSLAM_FUZZ_SANITIZERS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
 # Harness name -> whether it needs the OpenCV part (kitti/raw.hpp includes the image readers).
-set(MLPSLAM_FUZZ_EIGEN_ONLY labelled_csv weights odometry_calib kitti_poses tum_poses timestamps)
+set(MLPSLAM_FUZZ_EIGEN_ONLY labelled_csv weights odometry_calib kitti_poses tum_poses timestamps tracking_labels)
 set(MLPSLAM_FUZZ_WITH_OPENCV raw_calib oxts tracklets)
 foreach(name IN LISTS MLPSLAM_FUZZ_EIGEN_ONLY MLPSLAM_FUZZ_WITH_OPENCV)
   add_executable(fuzz_${name} ${name}.cpp)

@@ -66,12 +66,13 @@ def table2(name, runs):
         cand = j.get("live_labels", {}).get("candidates", {})
         live = ("%d, %.1f, %.1f, %.1f" % (cand["points"], 100 * cand["accuracy"], bal(cand), 100 * cand["f1"])
                 if cand.get("points") and m in ("mlp", "full", "epipolar", "pointslot", "cfp") else "-")
-        keyframes = j.get("keyframes", "-")
+        lm = j.get("local_map", {})
+        keyframes = lm.get("keyframes", "-")
         image_time = j.get("ground_truth_at_image_times", {}).get("ate_rmse_m")
         lines.append("| %s | %s | %s | %s | %s | %s | %s | %s | %d | %s | %s | %s |" % (
             m, fmt(j["ate_rmse_m"]), fmt(image_time), fmt(j["rpe_trans_m"], 4), fmt(e["rpe_trans_m"], 4), fmt(e["rpe_rot_deg"], 3),
             fmt(j.get("t_err_pct"), 2), fmt(j.get("r_err_deg_per_100m"), 2), len(j["failures"]),
-            len(j.get("map_failures", [])), keyframes, live))
+            len(lm.get("map_failures", [])), keyframes, live))
     if name.startswith("kitti"):
         for label, ate in ORB_SLAM2_REFERENCE:
             lines.append("| *%s* | %s | | | | | | | | | | |" % (label, ate))
@@ -102,7 +103,7 @@ def table3(runs):
             t = runs[("ideal", m)]["ms"].get(key)
             cells.append("%.2f / %.2f" % (t["median"], t["p90"]) if t else "-")
         lines.append("| %s | %s |" % (label, " | ".join(cells)))
-    ba = [(m, runs[("ideal", m)].get("local_ba_per_keyframe_ms")) for m in present]
+    ba = [(m, runs[("ideal", m)].get("local_map", {}).get("local_ba_ms_per_keyframe")) for m in present]
     if any(v for _, v in ba):
         lines.append("| local BA per keyframe | %s |" % " | ".join(
             "%.2f / %.2f" % (v["median"], v["p90"]) if v else "-" for _, v in ba))

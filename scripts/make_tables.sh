@@ -13,6 +13,7 @@
 #
 #   bash scripts/make_tables.sh            # everything (about 20 minutes on 2 cores)
 #   MLPSLAM_TABLE_SEEDS="1" bash scripts/make_tables.sh   # one detector seed only
+#   MLPSLAM_TABLE_MODES="none oracle boxdrop boxes mlp full" bash scripts/make_tables.sh  # no rules
 #
 # Needs a built release tree (cmake --preset release && cmake --build --preset release).
 # `full` uses the shipped default model (run without --model), `mlp` the errors-only
@@ -29,7 +30,7 @@ trap 'rm -rf "$runs"' EXIT
 mkdir -p "$out" docs/figures
 py=python3; [[ -x /usr/bin/python3 ]] && py=/usr/bin/python3
 read -r -a seeds <<< "${MLPSLAM_TABLE_SEEDS:-1 2 3}"
-ideal_modes=(none oracle boxdrop boxes mlp full epipolar pointslot cfp)
+read -r -a ideal_modes <<< "${MLPSLAM_TABLE_MODES:-none oracle boxdrop boxes mlp full epipolar pointslot cfp}"
 noisy_modes=(oracle boxdrop boxes full)   # none and mlp read no boxes
 
 one_run() {  # name gt tag mode detector-args... -- source-args...
@@ -61,7 +62,9 @@ run_sequence() {  # name gt figure-frame source-args...
     done
   done
   local plots=()
-  for m in none oracle boxdrop boxes mlp full; do plots+=("$m=$runs/${name}__ideal__$m.txt"); done
+  for m in none oracle boxdrop boxes mlp full; do
+    [[ -f $runs/${name}__ideal__$m.txt ]] && plots+=("$m=$runs/${name}__ideal__$m.txt")
+  done
   "$py" scripts/plot_trajectories.py --gt "$gt" --out "docs/figures/trajectories_${name}.png" \
     --title "$name: stereo VO with a local map, every filter mode (ideal boxes)" "${plots[@]}" >/dev/null
 }

@@ -143,6 +143,9 @@ TEST_CASE("tracking labels: round trip of the pose columns, errors name file and
     fails_at("0 1 Car 0 0 0 1 2 3 4 1.5 1.8 4.2 0 1.6 10 0.1 2\n", "1");          // moving flag 2
     fails_at("3 1 Car 0 0 0 1 2 3 4 1.5 1.8 4.2 0 1.6 10 0.1 0\n2 1 Car 0 0 0 1 2 3 4 1.5 1.8 4.2 0 1.6 10 0.1 0\n", "2");
     fails_at("0 1 Car 0 0 0 5 2 3 4 1.5 1.8 4.2 0 1.6 10 0.1 0\n", "1");          // x1 > x2
+    // Finite but beyond what a float box or a position can hold: refused, not cast (UB).
+    fails_at("0 1 Car 0 0 0 1 2 1e300 4 1.5 1.8 4.2 0 1.6 10 0.1 0\n", "1");
+    fails_at("0 1 Car 0 0 0 1 2 3 4 1.5 1.8 4.2 0 1.6 1e200 0.1 0\n", "1");
     fs::remove_all(dir);
 }
 

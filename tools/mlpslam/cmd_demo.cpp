@@ -11,6 +11,9 @@
 #include <mlpslam/kitti/demo.hpp>
 #include <mlpslam/mlp_io.hpp>
 #include <mlpslam/pipeline/modes.hpp>
+#ifdef MLPSLAM_HAVE_CERES
+#include <mlpslam/ceres/local_ba.hpp>
+#endif
 
 #include <iomanip>
 #include <memory>
@@ -63,7 +66,11 @@ void demo(Context& context, const DemoOptions& o) {
         }
         progress->update(done);
     };
+#ifdef MLPSLAM_HAVE_CERES
+    const kitti::DemoResult r = kitti::run_demo<CeresLocalBundleAdjuster>(config);
+#else
     const kitti::DemoResult r = kitti::run_demo(config);
+#endif
     if (progress) progress->finish();
     const std::string model_name = o.model.empty() ? std::string(kDefaultModelName) : o.model;
 

@@ -114,7 +114,10 @@ inline std::filesystem::path make_demo_folder() {
 /// @throws InvalidArgument for no sequence, a scenario twice, no mode, an unknown mode or a rule,
 /// a figure sequence out of range, or an empty out_dir; DataError from writing and reading the
 /// files; InvalidArgument from run_vo (a model whose inputs the pipeline cannot feed).
-[[nodiscard]] inline DemoResult run_demo(const DemoConfig& config) {
+/// `Adjuster` is the local bundle adjuster of every run, a fresh one per run (as run_vo's:
+/// CeresLocalBundleAdjuster in a build with Ceres, as `mlpslam run` uses it; NoBundleAdjustment: none).
+template <LocalBundleAdjuster Adjuster = NoBundleAdjustment>
+[[nodiscard]] DemoResult run_demo(const DemoConfig& config) {
     namespace fs = std::filesystem;
     const auto start = std::chrono::steady_clock::now();
     if (config.sequences.empty()) throw InvalidArgument("demo: no sequence");
@@ -189,7 +192,7 @@ inline std::filesystem::path make_demo_folder() {
                                                                    frame.boxes, frame.box_is_moving, title));
                 };
             }
-            const VoRun vo = run_vo(sequence, runs[m], options);
+            const VoRun vo = run_vo(sequence, runs[m], options, Adjuster{});
             const SequenceRun& run = vo.run;
             const TrajectoryEvaluation e = evaluate_trajectory(sequence.ground_truth, run.poses);
             DemoRow row;

@@ -29,6 +29,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <istream>
 #include <numbers>
 #include <span>
 #include <string>
@@ -112,13 +113,15 @@ struct TrackingLabels {
     }
 };
 
-/// Reads a tracking label file (18 or 20 columns per line; empty lines skipped).
-/// @throws DataError naming the file and line for a missing file, a wrong column count, a
-/// non-number, an unknown class, a non-positive size, an invalid box or frames out of order.
-[[nodiscard]] inline TrackingLabels read_tracking_labels(const std::filesystem::path& path) {
-    std::ifstream in = open_text_file(path, "tracking label file");
+/// Parses a tracking label file's text (18 or 20 columns per line; empty lines skipped); `name`
+/// is used in messages and kept as TrackingLabels::path.
+/// @throws DataError naming `name` and the line for a wrong column count, a non-number, an
+/// unknown class, a non-positive size, an invalid box, pixel coordinates beyond
+/// +-limits::kMaxImageSidePx x 4, sizes or positions beyond limits::kMaxCoordinateM, or frames
+/// out of order.
+[[nodiscard]] inline TrackingLabels parse_tracking_labels(std::istream& in, const std::string& name) {
     TrackingLabels out;
-    out.path = path.string();
+    out.path = name;
     LineReader reader(in, out.path);
     std::string_view line;
     std::vector<std::string_view> tok;
@@ -153,6 +156,15 @@ struct TrackingLabels {
         l.truncated = v[3];
         l.occluded = integer(4, 0, 3);
         l.alpha_rad = v[5];
+        constexpr double max_px = 4.0 * limits::kMaxImageSidePx;
+        for (std::size_t i = 6; i <= 9; ++i)
+            if (std::abs(v[i]) > max_px)
+                throw DataError(out.path, line_no, "column " + std::to_string(i + 1) + " (a box corner, px) is beyond +-" +
+                                                       std::to_string(static_cast<long long>(max_px)));
+        for (std::size_t i = 10; i <= 15; ++i)
+            if (std::abs(v[i]) > limits::kMaxCoordinateM)
+                throw DataError(out.path, line_no, "column " + std::to_string(i + 1) + " (a size or position, m) is beyond +-" +
+                                                       std::to_string(limits::kMaxCoordinateM));
         l.box = {static_cast<float>(v[6]), static_cast<float>(v[7]), static_cast<float>(v[8]), static_cast<float>(v[9])};
         if (!l.box.is_valid()) throw DataError(out.path, line_no, "2-D box needs x1 < x2 and y1 < y2");
         l.height_m = v[10], l.width_m = v[11], l.length_m = v[12];
@@ -168,6 +180,13 @@ struct TrackingLabels {
         out.labels.push_back(l);
     }
     return out;
+}
+
+/// Reads a tracking label file (see parse_tracking_labels).
+/// @throws DataError naming the file for a missing file, and as parse_tracking_labels.
+[[nodiscard]] inline TrackingLabels read_tracking_labels(const std::filesystem::path& path) {
+    std::ifstream in = open_text_file(path, "tracking label file");
+    return parse_tracking_labels(in, path.string());
 }
 
 }  // namespace mlpslam::kitti
