@@ -14,6 +14,7 @@
 #   bash scripts/make_tables.sh            # everything (about 20 minutes on 2 cores)
 #   MLPSLAM_TABLE_SEEDS="1" bash scripts/make_tables.sh   # one detector seed only
 #   MLPSLAM_TABLE_MODES="none oracle boxdrop boxes mlp full" bash scripts/make_tables.sh  # no rules
+#   MLPSLAM_TABLE_SEQUENCES="kitti_0001" bash scripts/make_tables.sh    # the real drive only
 #
 # Needs a built release tree (cmake --preset release && cmake --build --preset release).
 # `full` uses the shipped default model (run without --model), `mlp` the errors-only
@@ -69,12 +70,19 @@ run_sequence() {  # name gt figure-frame source-args...
     --title "$name: stereo VO with a local map, every filter mode (ideal boxes)" "${plots[@]}" >/dev/null
 }
 
-run_sequence kitti_0001 ../shared/data/kitti_raw/reference/2011_09_26_drive_0001_cam0_poses.txt 53 \
-  --kitti-raw ../shared/data/kitti_raw/2011_09_26 --drive 2011_09_26_drive_0001_sync
-for scenario in junction parked; do
-  "$bin" --quiet simulate --out "$runs/sim" --seq "$scenario" --scenario "$scenario" --frames 120 --seed 1 >/dev/null
-  run_sequence "sim_$scenario" "$runs/sim/poses/$scenario.txt" 40 --kitti-odom "$runs/sim" --seq "$scenario"
+read -r -a sequences <<< "${MLPSLAM_TABLE_SEQUENCES:-kitti_0001 sim_junction sim_parked}"
+for name in "${sequences[@]}"; do
+  case $name in
+    kitti_0001)
+      run_sequence kitti_0001 ../shared/data/kitti_raw/reference/2011_09_26_drive_0001_cam0_poses.txt 53 \
+        --kitti-raw ../shared/data/kitti_raw/2011_09_26 --drive 2011_09_26_drive_0001_sync ;;
+    sim_*)
+      scenario=${name#sim_}
+      "$bin" --quiet simulate --out "$runs/sim" --seq "$scenario" --scenario "$scenario" --frames 120 --seed 1 >/dev/null
+      run_sequence "$name" "$runs/sim/poses/$scenario.txt" 40 --kitti-odom "$runs/sim" --seq "$scenario" ;;
+    *) echo "make_tables.sh: unknown sequence '$name' (kitti_0001, sim_junction, sim_parked, sim_highway, sim_static)" >&2; exit 2 ;;
+  esac
 done
 "$py" scripts/make_tables.py --runs "$runs" --out "$out" --seeds "${seeds[@]}" \
-  --sequences kitti_0001 sim_junction sim_parked --results docs/results.md
+  --sequences "${sequences[@]}" --results docs/results.md
 echo "wrote $out/tables.md, $out/tables_*.json, docs/figures/trajectories_*.png and docs/results.md" >&2
