@@ -97,7 +97,12 @@ void demo(Context& context, const DemoOptions& o) {
         return;
     }
     auto& out = context.out;
-    out << "mlpslam demo: frame-to-frame stereo VO on two simulated streets (" << o.frames
+#ifdef MLPSLAM_HAVE_CERES
+    constexpr const char* tracker = "stereo VO with a local map and Ceres local BA";
+#else
+    constexpr const char* tracker = "stereo VO with a local map (no local BA: built without Ceres)";
+#endif
+    out << "mlpslam demo: " << tracker << " on two simulated streets (" << o.frames
         << " frames each), the filters in the loop; `full` uses " << model_name << ".\n"
         << "ATE after SE(3) alignment; live labels scored against the simulator's exact 3-D boxes "
            "(in-box: every labelled point in a box; classified: the points the MLP judged).\n\n";
