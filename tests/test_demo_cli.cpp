@@ -2,6 +2,8 @@
 // labelled frame, removes its simulated data unless kept; the embedded default model is the
 // committed data/models/default.txt; run_demo's refusals.
 
+#include "cli_support.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <mlpslam/kitti/demo.hpp>
@@ -21,25 +23,10 @@
 
 namespace fs = std::filesystem;
 using namespace mlpslam;
+using test::run_cli;
+using test::scratch;
 
 namespace {
-
-int run_cli(const std::vector<std::string>& args, std::string& out, std::string& err) {
-    std::ostringstream o, e;
-    std::vector<std::string> full{"mlpslam"};
-    full.insert(full.end(), args.begin(), args.end());
-    const int status = cli::run(full, o, e);
-    out = o.str();
-    err = e.str();
-    return status;
-}
-
-fs::path scratch(const char* name) {
-    const auto dir = fs::temp_directory_path() / name;
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
 
 }  // namespace
 

@@ -3,6 +3,8 @@
 
 #include "synthetic_dataset.hpp"
 
+#include "cli_support.hpp"
+
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -15,18 +17,9 @@
 
 namespace fs = std::filesystem;
 using namespace mlpslam;
+using test::run_cli;
 
 namespace {
-
-int run_cli(const std::vector<std::string>& args, std::string& out, std::string& err) {
-    std::ostringstream o, e;
-    std::vector<std::string> full{"mlpslam"};
-    full.insert(full.end(), args.begin(), args.end());
-    const int status = cli::run(full, o, e);
-    out = o.str();
-    err = e.str();
-    return status;
-}
 
 std::string write_synthetic(const fs::path& dir, const char* name, std::uint64_t seed) {
     testing::SyntheticDatasetConfig c;
