@@ -2,6 +2,8 @@
 
 #include "mlp_test_support.hpp"
 
+#include "cli_support.hpp"
+
 #include <catch2/catch.hpp>
 #include <mlpslam/dataset.hpp>
 #include <mlpslam/mlp_io.hpp>
@@ -14,6 +16,7 @@
 #include <sstream>
 
 using namespace mlpslam;
+using test::run_cli;
 
 namespace {
 
@@ -40,16 +43,6 @@ LabelledDataset toy_csv_dataset(std::size_t count, std::uint64_t seed, bool with
         else ds.append(p);
     }
     return ds;
-}
-
-int run_cli(const std::vector<std::string>& args, std::string& out, std::string& err) {
-    std::ostringstream o, e;
-    std::vector<std::string> full{"mlpslam"};
-    full.insert(full.end(), args.begin(), args.end());
-    const int status = cli::run(full, o, e);
-    out = o.str();
-    err = e.str();
-    return status;
 }
 
 }  // namespace

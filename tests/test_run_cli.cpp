@@ -3,6 +3,8 @@
 
 #include "mlp_test_support.hpp"
 
+#include "cli_support.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <mlpslam/kitti/raw.hpp>
@@ -26,6 +28,8 @@
 
 namespace fs = std::filesystem;
 using namespace mlpslam;
+using test::run_cli;
+using test::scratch;
 
 namespace {
 
@@ -37,26 +41,9 @@ void require_drive() {
     REQUIRE(fs::is_directory(kDateDir / kDrive));
 }
 
-int run_cli(const std::vector<std::string>& args, std::string& out, std::string& err) {
-    std::ostringstream o, e;
-    std::vector<std::string> full{"mlpslam"};
-    full.insert(full.end(), args.begin(), args.end());
-    const int status = cli::run(full, o, e);
-    out = o.str();
-    err = e.str();
-    return status;
-}
-
 std::string slurp(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-fs::path scratch(const char* name) {
-    const auto dir = fs::temp_directory_path() / name;
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
 }
 
 /// A small MLP on toy errors, for the classifier modes (the point is the plumbing, not accuracy).
