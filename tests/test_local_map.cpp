@@ -3,6 +3,7 @@
 // window, and the tracker on a synthetic stereo sequence.
 
 #include "alloc_counter.hpp"
+#include "map_world.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -15,75 +16,9 @@
 
 using namespace mlpslam;
 
+using namespace mlpslam::test;
+
 namespace {
-
-const StereoCamera kCamera{700.0, 700.0, 600.0, 180.0, 0.54};
-constexpr int kWidth = 1200;
-constexpr int kHeight = 370;
-
-OrbDescriptor random_descriptor(Rng& rng) {
-    OrbDescriptor d{};
-    for (auto& b : d) b = static_cast<std::uint8_t>(rng.uniform_index(256));
-    return d;
-}
-
-/// A static world of points with one descriptor each, seen by a camera driving forward.
-struct SyntheticWorld {
-    std::vector<Eigen::Vector3d> points;
-    std::vector<OrbDescriptor> descriptors;
-
-    explicit SyntheticWorld(std::size_t n, std::uint64_t seed = 1, double min_depth_m = 4.0) {
-        Rng rng(seed);
-        for (std::size_t i = 0; i < n; ++i) {
-            points.emplace_back(rng.uniform(-12.0, 12.0), rng.uniform(-3.0, 1.5), rng.uniform(min_depth_m, 60.0));
-            descriptors.push_back(random_descriptor(rng));
-        }
-    }
-
-    /// T_{camera<-world} of frame t: 0.8 m forward per frame, a slow turn.
-    static RigidMotion pose(std::size_t t) {
-        const double yaw = 0.004 * static_cast<double>(t);
-        RigidMotion world_from_camera;
-        world_from_camera.rotation = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()).toRotationMatrix();
-        world_from_camera.translation = Eigen::Vector3d(0.05 * static_cast<double>(t), 0.0, 0.8 * static_cast<double>(t));
-        return world_from_camera.inverse();
-    }
-
-    /// The frame seen from `pose`: one stereo keypoint per visible point; `source` receives the
-    /// point index of each keypoint.
-    MapFrame frame(std::size_t index, const RigidMotion& camera_from_world, std::vector<std::size_t>& source) const {
-        MapFrame f;
-        f.index = index;
-        f.width = kWidth;
-        f.height = kHeight;
-        source.clear();
-        for (std::size_t i = 0; i < points.size(); ++i) {
-            const Eigen::Vector3d x = camera_from_world * points[i];
-            if (x.z() < 1.0) continue;
-            const Eigen::Vector2d uv = kCamera.project(x);
-            if (uv.x() < 0 || uv.y() < 0 || uv.x() >= kWidth || uv.y() >= kHeight) continue;
-            MapKeypoint k;
-            k.u = static_cast<float>(uv.x());
-            k.v = static_cast<float>(uv.y());
-            k.depth_m = static_cast<float>(x.z());
-            k.right_u = static_cast<float>(uv.x() - kCamera.bf() / x.z());
-            k.descriptor = descriptors[i];
-            f.keypoints.push_back(k);
-            source.push_back(i);
-        }
-        f.reset_matches();
-        return f;
-    }
-};
-
-/// Frame-to-frame pairs by source point.
-std::vector<std::pair<int, int>> pairs_of(const std::vector<std::size_t>& previous, const std::vector<std::size_t>& current) {
-    std::vector<std::pair<int, int>> out;
-    for (std::size_t i = 0; i < previous.size(); ++i)
-        for (std::size_t j = 0; j < current.size(); ++j)
-            if (previous[i] == current[j]) out.emplace_back(static_cast<int>(i), static_cast<int>(j));
-    return out;
-}
 
 MapKeypoint stereo_keypoint(float u, float v, float depth_m, std::uint8_t fill) {
     MapKeypoint k;
@@ -372,6 +307,44 @@ TEST_CASE("the BA window frees the newest keyframes, anchors the others, and dro
     CHECK_FALSE(none.ok);
     CHECK_FALSE(none.failure.empty());
     static_assert(!kRunsBundleAdjustment<NoBundleAdjustment>);
+}
+
+TEST_CASE("far keypoints are mono observations of the BA window; close ones stay stereo", "[map]") {
+    const SyntheticWorld world(1500, 11);
+    const double close_m = LocalMapConfig{}.close_depth_baselines * kCamera.baseline_m;
+    for (const bool far_mono : {true, false}) {
+        LocalMapTrackerConfig config;
+        config.map.far_observations_mono = far_mono;
+        LocalMapTracker tracker(kCamera, config);
+        NoBundleAdjustment no_ba;
+        std::vector<std::size_t> previous, current;
+        for (std::size_t t = 0; t < 12; ++t) {
+            MapFrame f = with_far_disparity_bias(world.frame(t, SyntheticWorld::pose(t), current), close_m, 0.3);
+            CHECK(tracker.track(f, pairs_of(previous, current), SyntheticWorld::pose(t), no_ba).ok);
+            previous = current;
+        }
+        LocalMap map = tracker.map();
+        LocalWindow window;
+        BundleWindow bundle;
+        BundleProblem problem;
+        bundle.fill(map, map.last_keyframe(), window, problem);
+        std::size_t far = 0, far_stereo = 0, close = 0, close_stereo = 0;
+        for (std::size_t o = 0; o < problem.observations.size(); ++o) {
+            const BundleObservation& b = problem.observations[o];
+            const double z = (problem.keyframe_poses[b.keyframe] * problem.points_world[b.point]).z();
+            if (z > 1.1 * close_m) ++far, far_stereo += b.is_stereo();
+            if (z < 0.9 * close_m) ++close, close_stereo += b.is_stereo();
+        }
+        INFO("far_observations_mono " << far_mono << ": " << far << " far, " << close << " close observations");
+        REQUIRE(far > 0);
+        REQUIRE(close > 0);
+        CHECK(close_stereo == close);
+        CHECK(far_stereo == (far_mono ? 0 : far));
+        MapKeypoint k = stereo_keypoint(100.0f, 100.0f, static_cast<float>(2.0 * close_m), 1);
+        CHECK(map.is_stereo_observation(k) == !far_mono);
+        k = stereo_keypoint(100.0f, 100.0f, static_cast<float>(0.5 * close_m), 1);
+        CHECK(map.is_stereo_observation(k));
+    }
 }
 
 TEST_CASE("representative descriptor is the one with the least median distance", "[map]") {

@@ -117,7 +117,7 @@ public:
                 b.point = static_cast<std::uint32_t>(j);
                 b.u = k.u;
                 b.v = k.v;
-                b.right_u = k.has_depth() ? static_cast<double>(k.right_u) : std::numeric_limits<double>::quiet_NaN();
+                b.right_u = map.is_stereo_observation(k) ? static_cast<double>(k.right_u) : std::numeric_limits<double>::quiet_NaN();
                 b.octave = k.octave;
                 problem.observations.push_back(b);
                 observation_keyframe_.push_back(o.keyframe);

@@ -33,6 +33,17 @@ struct LocalMapConfig {
     /// mapping, which this map does not do; its stereo depth stands in, and culling keeps only
     /// the ones a second keyframe sees. false: the close-first, 100-point rule alone.
     bool far_points = true;
+    /// A keypoint farther than the close range (close_depth_baselines) is observed as mono by the
+    /// pose and by local BA: its right-image column is not a residual. Its stereo depth only
+    /// places a new far point, whose position local BA then refines from the keyframes that see
+    /// it, as ORB-SLAM2's paper asks of far points (accurate for rotation, weak for scale and
+    /// translation, triangulated from several views). On the shared drive, single-pair
+    /// disparities beyond 35 baselines read 0.1-0.5 px short of depths triangulated with the true
+    /// motion (examples/far_disparity_check.cpp), and as stereo residuals they made the whole
+    /// trajectory 0.7 % too long; on the simulator's streets, whose disparities are unbiased,
+    /// mono far points cost about 1 cm of ATE (docs/local_map.md). false: every stereo keypoint
+    /// is a stereo observation (ORB-SLAM2's code).
+    bool far_observations_mono = true;
     /// Culling: a point found in fewer than this fraction of the frames that saw it is retired.
     double min_found_ratio = 0.25;
     /// Culling: two keyframes after its creation, a point with an observation weight (2 per
@@ -64,6 +75,12 @@ public:
     [[nodiscard]] const LocalMapConfig& config() const noexcept { return config_; }
     /// Depth below which a stereo point is close: close_depth_baselines x baseline.
     [[nodiscard]] double close_depth_m() const noexcept { return config_.close_depth_baselines * camera_.baseline_m; }
+    /// True when the pose and local BA use `k`'s right-image column: it has a stereo depth, and
+    /// it is close or far_observations_mono is off. The observation weight of culling still
+    /// counts any stereo keypoint as stereo (ORB-SLAM2's nObs).
+    [[nodiscard]] bool is_stereo_observation(const MapKeypoint& k) const noexcept {
+        return k.has_depth() && !(config_.far_observations_mono && k.depth_m > close_depth_m());
+    }
 
     [[nodiscard]] std::span<const KeyFrame> keyframes() const noexcept { return keyframes_; }
     [[nodiscard]] std::span<const MapPoint> points() const noexcept { return points_; }

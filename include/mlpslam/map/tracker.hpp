@@ -22,6 +22,7 @@
 #include <Eigen/Geometry>
 
 #include <chrono>
+#include <limits>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -194,7 +195,7 @@ private:
             c.u2 = kp.u;
             c.v2 = kp.v;
             c.octave = kp.octave;
-            c.right_u2 = kp.has_depth() ? kp.right_u : std::numeric_limits<float>::quiet_NaN();
+            c.right_u2 = map_.is_stereo_observation(kp) ? kp.right_u : std::numeric_limits<float>::quiet_NaN();
             points_.push_back(c);
             point_keypoint_.push_back(static_cast<std::uint32_t>(k));
         }
