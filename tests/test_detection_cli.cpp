@@ -6,6 +6,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "shared_data.hpp"
+
 #include <mlpslam/kitti/detector.hpp>
 #include <mlpslam/kitti/sequence.hpp>
 #include <nlohmann/json.hpp>
@@ -21,18 +23,11 @@
 
 namespace fs = std::filesystem;
 using namespace mlpslam;
+using namespace mlpslam::test;
 using test::run_cli;
 using test::scratch;
 
 namespace {
-
-const fs::path kDateDir = fs::path(MLPSLAM_SHARED_DATA_DIR) / "kitti_raw" / "2011_09_26";
-const std::string kDrive = "2011_09_26_drive_0001_sync";
-
-void require_drive() {
-    INFO("shared KITTI raw drive missing: " << (kDateDir / kDrive).string());
-    REQUIRE(fs::is_directory(kDateDir / kDrive));
-}
 
 std::string slurp(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
@@ -126,4 +121,12 @@ TEST_CASE("mlpslam run --detector: ideal is today's run, noisy is seeded and rep
     CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--out", traj, "--detector", "noisy",
                    "--detector-jitter-px", "-1"},
                   out, err) == 2);
+    // Noise settings without the noisy detector are refused, not ignored.
+    for (const auto& [option, value] : {std::pair{"--detector-seed", "1"}, std::pair{"--detector-miss", "0.2"}}) {
+        INFO(option);
+        CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--out", traj, option, value}, out, err) !=
+              0);
+        CHECK(err.find("needs --detector noisy") != std::string::npos);
+        CHECK_FALSE(std::filesystem::exists(traj));
+    }
 }

@@ -2,6 +2,8 @@
 // refuse by name (or read correctly), and outputs that never half-exist.
 #include <catch2/catch.hpp>
 
+#include "shared_data.hpp"
+
 #include "mlpslam/cli.hpp"
 
 #include <mlpslam/atomic_file.hpp>
@@ -39,11 +41,9 @@
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
 using namespace mlpslam;
+using namespace mlpslam::test;
 
 namespace {
-
-const fs::path kSharedData = MLPSLAM_SHARED_DATA_DIR;
-const fs::path kDateDir = kSharedData / "kitti_raw" / "2011_09_26";
 
 struct TempDir {
     fs::path path;

@@ -4,6 +4,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "shared_data.hpp"
+
 #include <mlpslam/dataset.hpp>
 #include <mlpslam/kitti/label_geometry.hpp>
 #include <mlpslam/kitti/labeller.hpp>
@@ -24,12 +26,10 @@
 
 namespace fs = std::filesystem;
 using namespace mlpslam;
+using namespace mlpslam::test;
 
 namespace {
 
-const fs::path kSharedData = MLPSLAM_SHARED_DATA_DIR;
-const fs::path kDateDir = kSharedData / "kitti_raw" / "2011_09_26";
-const std::string kDrive = "2011_09_26_drive_0001_sync";
 const fs::path kCsvK1 = fs::path(MLPSLAM_SOURCE_DIR) / "data" / "kitti_raw_2011_09_26_0001_k1.csv";
 const fs::path kCsvK5 = fs::path(MLPSLAM_SOURCE_DIR) / "data" / "kitti_raw_2011_09_26_0001_k5.csv";
 
@@ -280,8 +280,7 @@ TEST_CASE("committed K = 5 CSV: gap 5, the tram's motion becomes visible", "[slo
 }
 
 TEST_CASE("a sample of the committed K = 1 labels re-derived from the 3-D boxes", "[slow]") {
-    INFO("shared KITTI raw drive missing: " << (kDateDir / kDrive).string());
-    REQUIRE(fs::is_directory(kDateDir / kDrive));
+    require_drive();
     INFO("committed dataset missing: " << kCsvK1.string());
     REQUIRE(fs::is_regular_file(kCsvK1));
     const auto drive = kitti::load_raw_drive(kDateDir, kDrive);
@@ -364,8 +363,7 @@ TEST_CASE("a sample of the committed K = 1 labels re-derived from the 3-D boxes"
 }
 
 TEST_CASE("build_labelled_dataset end to end on the first 8 frames of the shared drive", "[slow]") {
-    INFO("shared KITTI raw drive missing: " << (kDateDir / kDrive).string());
-    REQUIRE(fs::is_directory(kDateDir / kDrive));
+    require_drive();
     auto drive = kitti::load_raw_drive(kDateDir, kDrive);
     auto objects = kitti::load_drive_objects(drive);
     for (auto* v : {&drive.left_images, &drive.right_images}) v->resize(8);

@@ -3,6 +3,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "shared_data.hpp"
+
 #include <mlpslam/kitti/odometry.hpp>
 #include <mlpslam/kitti/raw.hpp>
 #include <mlpslam/kitti/tracklets.hpp>
@@ -18,13 +20,9 @@
 
 namespace fs = std::filesystem;
 using namespace mlpslam;
+using namespace mlpslam::test;
 
 namespace {
-
-const fs::path kSharedData = MLPSLAM_SHARED_DATA_DIR;
-const fs::path kDateDir = kSharedData / "kitti_raw" / "2011_09_26";
-const std::string kDrive = "2011_09_26_drive_0001_sync";
-const fs::path kReferencePoses = kSharedData / "kitti_raw" / "reference" / "2011_09_26_drive_0001_cam0_poses.txt";
 
 /// A fresh, empty temporary folder removed at the end of the test.
 struct TempDir {
@@ -43,11 +41,6 @@ struct TempDir {
 void write_text(const fs::path& p, const std::string& text) {
     fs::create_directories(p.parent_path());
     std::ofstream(p) << text;
-}
-
-void require_shared_drive() {
-    INFO("shared KITTI raw drive missing: " << (kDateDir / kDrive).string());
-    REQUIRE(fs::is_directory(kDateDir / kDrive));
 }
 
 /// Copies the calibration files of the shared date folder into `dst` (so one can be broken).
@@ -129,7 +122,7 @@ TEST_CASE("odometry layout loads a fixture: camera, times, poses, images") {
 }
 
 TEST_CASE("raw drive: 108 frames, poses equal the independent reference, path about 107 m", "[slow]") {
-    require_shared_drive();
+    require_drive();
     const auto d = kitti::load_raw_drive(kDateDir, kDrive);
     REQUIRE(d.size() == 108);
     CHECK(d.camera().width_px == 1242);
@@ -155,7 +148,7 @@ TEST_CASE("raw drive: 108 frames, poses equal the independent reference, path ab
 }
 
 TEST_CASE("raw drive: the ground truth resampled at the image times removes the OXTS packet-timing error", "[slow]") {
-    require_shared_drive();
+    require_drive();
     const auto d = kitti::load_raw_drive(kDateDir, kDrive);
     REQUIRE(d.oxts_times_s.size() == d.size());
     REQUIRE(d.poses_at_image_times.size() == d.size());
@@ -182,7 +175,7 @@ TEST_CASE("raw drive: the ground truth resampled at the image times removes the 
 }
 
 TEST_CASE("raw drive tracklets: 15 tracks, the tram and both cyclists move, the 12 cars are parked", "[slow]") {
-    require_shared_drive();
+    require_drive();
     const auto d = kitti::load_raw_drive(kDateDir, kDrive);
     const auto objects = kitti::load_drive_objects(d);
     REQUIRE(objects.tracks.size() == 15);
@@ -240,7 +233,7 @@ TEST_CASE("projected box corners agree with a hand-computed box") {
 }
 
 TEST_CASE("malformed raw files give DataError naming the file") {
-    require_shared_drive();
+    require_drive();
     TempDir tmp("raw");
     const fs::path date = tmp.path / "2011_09_26";
     copy_calibration(date);

@@ -3,6 +3,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "shared_data.hpp"
+
 #include <mlpslam/kitti/run.hpp>
 #include <mlpslam/kitti/sequence.hpp>
 #include <mlpslam/kitti/sim_writer.hpp>
@@ -18,15 +20,12 @@
 
 namespace fs = std::filesystem;
 using namespace mlpslam;
+using namespace mlpslam::test;
 
 namespace {
 
-const fs::path kDateDir = fs::path(MLPSLAM_SHARED_DATA_DIR) / "kitti_raw" / "2011_09_26";
-const std::string kDrive = "2011_09_26_drive_0001_sync";
-
 kitti::StereoSequence drive_frames(std::size_t first, std::size_t count) {
-    INFO("shared KITTI raw drive missing: " << (kDateDir / kDrive).string());
-    REQUIRE(fs::is_directory(kDateDir / kDrive));
+    require_drive();
     kitti::StereoSequence s = kitti::raw_sequence(kDateDir, kDrive, true);
     s.restrict_frames(first, count);
     return s;

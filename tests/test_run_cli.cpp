@@ -7,6 +7,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "shared_data.hpp"
+
 #include <mlpslam/kitti/raw.hpp>
 #include <mlpslam/mlp_io.hpp>
 #include <mlpslam/normalization.hpp>
@@ -28,18 +30,11 @@
 
 namespace fs = std::filesystem;
 using namespace mlpslam;
+using namespace mlpslam::test;
 using test::run_cli;
 using test::scratch;
 
 namespace {
-
-const fs::path kDateDir = fs::path(MLPSLAM_SHARED_DATA_DIR) / "kitti_raw" / "2011_09_26";
-const std::string kDrive = "2011_09_26_drive_0001_sync";
-
-void require_drive() {
-    INFO("shared KITTI raw drive missing: " << (kDateDir / kDrive).string());
-    REQUIRE(fs::is_directory(kDateDir / kDrive));
-}
 
 std::string slurp(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);

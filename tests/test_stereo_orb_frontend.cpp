@@ -3,6 +3,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "shared_data.hpp"
+
 #include <mlpslam/kitti/raw.hpp>
 #include <mlpslam/opencv/stereo_orb_frontend.hpp>
 #include <mlpslam/random.hpp>
@@ -277,8 +279,8 @@ TEST_CASE("frontend rejects bad input", "[frontend]") {
 
 
 TEST_CASE("frontend on the first frame of the shared KITTI raw drive", "[frontend][kitti]") {
-    const std::filesystem::path date = std::filesystem::path(MLPSLAM_SHARED_DATA_DIR) / "kitti_raw" / "2011_09_26";
-    const auto drive = date / "2011_09_26_drive_0001_sync";
+    const std::filesystem::path& date = mlpslam::test::kDateDir;
+    const auto drive = date / mlpslam::test::kDrive;
     const auto left_path = drive / "image_00" / "data" / "0000000000.png";
     const auto right_path = drive / "image_01" / "data" / "0000000000.png";
     const auto calib = date / "calib_cam_to_cam.txt";

@@ -250,19 +250,25 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
     cmd->add_option("--detector", o->detector, "Boxes: ideal (the labels) or noisy (seeded detector noise + SORT tracker)")
         ->check(CLI::IsMember({"ideal", "noisy"}))
         ->capture_default_str();
-    cmd->add_option("--detector-seed", dc.seed, "Seed of the detector noise")->capture_default_str();
-    cmd->add_option("--detector-miss", dc.noise.miss_rate, "Probability a true box is missed")
-        ->check(CLI::Range(0.0, 1.0))
-        ->capture_default_str();
-    cmd->add_option("--detector-jitter-px", dc.noise.jitter_px, "Sd of a detected box centre per axis, px")
-        ->check(finite_non_negative())
-        ->capture_default_str();
-    cmd->add_option("--detector-false-positives", dc.noise.false_positive_rate,
-                    "Expected false positives per frame per true box of the frame")
-        ->check(CLI::Range(0.0, 10.0))
-        ->capture_default_str();
-    cmd->callback([&context, o] {
+    const std::vector<CLI::Option*> noise_options{
+        cmd->add_option("--detector-seed", dc.seed, "Seed of the detector noise (with --detector noisy)")->capture_default_str(),
+        cmd->add_option("--detector-miss", dc.noise.miss_rate, "Probability a true box is missed (with --detector noisy)")
+            ->check(CLI::Range(0.0, 1.0))
+            ->capture_default_str(),
+        cmd->add_option("--detector-jitter-px", dc.noise.jitter_px,
+                        "Sd of a detected box centre per axis, px (with --detector noisy)")
+            ->check(finite_non_negative())
+            ->capture_default_str(),
+        cmd->add_option("--detector-false-positives", dc.noise.false_positive_rate,
+                        "Expected false positives per frame per true box of the frame (with --detector noisy)")
+            ->check(CLI::Range(0.0, 10.0))
+            ->capture_default_str()};
+    cmd->callback([&context, o, noise_options] {
         o->detector_config.kind = *parse_detector_kind(o->detector);
+        if (o->detector_config.kind == DetectorKind::Ideal)
+            for (const CLI::Option* option : noise_options)
+                if (option->count() > 0)
+                    throw InvalidArgument(option->get_name() + " sets the detector noise: it needs --detector noisy");
         run_command(context, *o);
     });
 }};
