@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Runs `mlpslam run` in every filter mode on the shared KITTI raw drive (frame to frame, gap 1)
-# and on simulated sequences, evaluates each trajectory, and writes the trajectory table
+# The frame-to-frame trajectory table (docs/results.md, "Trajectories"): runs `mlpslam run
+# --tracker frame` in every filter mode on the shared KITTI raw drive (gap 1) and on simulated
+# sequences, evaluates each trajectory, and writes the trajectory table
 # (markdown + JSON) to docs/data/results/trajectory_*.{md,json}, a trajectory plot per sequence
 # to docs/figures/ and a labelled frame of `full` (static blue, dynamic yellow).
 #
@@ -9,7 +10,7 @@
 # `full` uses data/models/mlp_plus_kitti_0001_k1.txt, `mlp` the errors-only
 # data/models/mlp_kitti_0001_k1.txt, the rules are fitted on the K = 1 CSV's training split. Needs a
 # built release tree (cmake --preset release && cmake --build --preset release). About ten minutes
-# on 2 cores.
+# on 2 cores. The default tracker (local map + local BA) has its tables in scripts/make_tables.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=build/release/bin/mlpslam
@@ -34,7 +35,7 @@ run_sequence() {  # name, gt file, figure frame, then the source arguments of `m
       mlp) extra=(--model "$model_errors") ;;
       epipolar|pointslot|cfp) extra=(--fit-on "$fit_on") ;;
     esac
-    "$bin" --quiet run "$@" --mode "$m" "${extra[@]}" --out "$runs/${name}_$m.txt" --json > "$runs/${name}_$m.json"
+    "$bin" --quiet run "$@" --tracker frame --mode "$m" "${extra[@]}" --out "$runs/${name}_$m.txt" --json > "$runs/${name}_$m.json"
     plots+=("$m=$runs/${name}_$m.txt")
   done
   "$py" scripts/plot_trajectories.py --gt "$gt" --out "docs/figures/trajectories_${name}.png" \
