@@ -11,6 +11,12 @@
 // size, the iterations and outliers of the last adjust, and x_sparse_schur = this row's median /
 // SPARSE_SCHUR's median, the latter timed again inside the same benchmark (median of 5), so the
 // ratio is measured in this run even when the rows are run alone.
+//
+// BM_LocalBaDrive/5+10 and /5+5: SPARSE_SCHUR on a window the size of the local map's on the
+// shared drive (16 keyframes, 6 of them fixed, 2,850 points; 9,132 observations here against
+// the drive's 7,900 on average), with ORB-SLAM2's 5 + 10 iterations and with 5 + 5.
+// x_5_10 = this row's median / the 5 + 10 median timed again in the same benchmark;
+// translation_mm = the worst free keyframe's centre error after the adjust.
 
 #include "../tests/bundle_scene.hpp"
 
@@ -22,6 +28,7 @@
 #include <ctime>
 #include <algorithm>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 using namespace mlpslam;
@@ -48,15 +55,18 @@ double thread_cpu_ms() {
     return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
 }
 
-// Median thread CPU ms of one adjust of a fresh copy of the scene, over `repeats` runs.
-double median_adjust_ms(CeresLocalBundleAdjuster& adjuster, int repeats) {
+// Median thread CPU ms of one adjust of a fresh copy of `scene` with `config`, and its last result.
+double median_adjust_ms(const test::BundleScene& scene, const CeresLocalBaConfig& config, int repeats,
+                        BundleProblem* last = nullptr) {
+    CeresLocalBundleAdjuster adjuster(config);
     std::vector<double> t;
     for (int r = 0; r < repeats; ++r) {
-        BundleProblem p = scene().problem;
+        BundleProblem p = scene.problem;
         const double a = thread_cpu_ms();
         BundleResult result = adjuster.adjust(p);
         t.push_back(thread_cpu_ms() - a);
         benchmark::DoNotOptimize(result);
+        if (last != nullptr) *last = std::move(p);
     }
     std::sort(t.begin(), t.end());
     return t[t.size() / 2];
@@ -81,8 +91,7 @@ void BM_LocalBa(benchmark::State& state, ceres::LinearSolverType solver, bool sp
     if (!last.ok) state.SkipWithError(last.failure.c_str());
     std::sort(ms.begin(), ms.end());
     const double median_ms = ms[ms.size() / 2];
-    CeresLocalBundleAdjuster sparse;  // the baseline row's solver, timed here again
-    const double sparse_ms = median_adjust_ms(sparse, 5);
+    const double sparse_ms = median_adjust_ms(scene(), CeresLocalBaConfig{}, 5);  // the baseline row, timed again
     const test::BundleScene& s = scene();
     state.counters["ms_per_adjust"] = median_ms;
     state.counters["x_sparse_schur"] = median_ms / sparse_ms;
@@ -94,8 +103,48 @@ void BM_LocalBa(benchmark::State& state, ceres::LinearSolverType solver, bool sp
     state.SetLabel("ms_per_adjust: median thread CPU; x_sparse_schur: / SPARSE_SCHUR median in this run");
 }
 
+const test::BundleScene& drive_scene() {
+    static const test::BundleScene s = [] {
+        Rng rng(2027);
+        test::BundleSceneOptions o;
+        o.keyframes = 16;
+        o.fixed_keyframes = 6;
+        o.points = 2850;
+        o.keyframe_spacing_m = 2.0;
+        o.observe_probability = 0.2;
+        o.outlier_fraction = 0.05;
+        return test::make_bundle_scene(rng, o);
+    }();
+    return s;
+}
+
+void BM_LocalBaDrive(benchmark::State& state, int second_pass_iterations) {
+    const test::BundleScene& s = drive_scene();
+    CeresLocalBaConfig config;
+    config.second_pass_iterations = second_pass_iterations;
+    std::vector<double> ms;
+    for (auto _ : state) ms.push_back(median_adjust_ms(s, config, 1));
+    std::sort(ms.begin(), ms.end());
+    const double median_ms = ms[ms.size() / 2];
+    const double orb_slam2_ms = median_adjust_ms(s, CeresLocalBaConfig{}, 5);
+    BundleProblem adjusted;
+    (void)median_adjust_ms(s, config, 1, &adjusted);
+    std::vector<RigidMotion> free_estimate, free_truth;
+    for (std::size_t k = 0; k < s.true_poses.size(); ++k)
+        if (s.problem.keyframe_fixed[k] == 0) free_estimate.push_back(adjusted.keyframe_poses[k]), free_truth.push_back(s.true_poses[k]);
+    state.counters["ms_per_adjust"] = median_ms;
+    state.counters["x_5_10"] = median_ms / orb_slam2_ms;
+    state.counters["translation_mm"] = 1e3 * test::pose_errors(free_estimate, free_truth).translation_m;
+    state.counters["keyframes"] = static_cast<double>(s.problem.keyframe_poses.size());
+    state.counters["points"] = static_cast<double>(s.problem.points_world.size());
+    state.counters["observations"] = static_cast<double>(s.problem.observations.size());
+    state.SetLabel("ms_per_adjust: median thread CPU; x_5_10: / 5 + 10 iterations' median in this run");
+}
+
 }  // namespace
 
+BENCHMARK_CAPTURE(BM_LocalBaDrive, 5+10, 10)->Unit(benchmark::kMillisecond)->Iterations(9);
+BENCHMARK_CAPTURE(BM_LocalBaDrive, 5+5, 5)->Unit(benchmark::kMillisecond)->Iterations(9);
 BENCHMARK_CAPTURE(BM_LocalBa, SPARSE_SCHUR, ceres::SPARSE_SCHUR)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LocalBa, DENSE_SCHUR, ceres::DENSE_SCHUR)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LocalBa, ITERATIVE_SCHUR, ceres::ITERATIVE_SCHUR)->Unit(benchmark::kMillisecond);
