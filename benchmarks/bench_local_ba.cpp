@@ -35,17 +35,14 @@ using namespace mlpslam;
 
 namespace {
 
+test::BundleScene seeded_scene(std::uint64_t seed, const test::BundleSceneOptions& options) {
+    Rng rng(seed);
+    return test::make_bundle_scene(rng, options);
+}
+
 const test::BundleScene& scene() {
-    static const test::BundleScene s = [] {
-        Rng rng(2026);
-        test::BundleSceneOptions o;
-        o.keyframes = 10;
-        o.fixed_keyframes = 3;
-        o.points = 1500;
-        o.observe_probability = 0.42;
-        o.outlier_fraction = 0.05;
-        return test::make_bundle_scene(rng, o);
-    }();
+    static const test::BundleScene s = seeded_scene(
+        2026, {.keyframes = 10, .fixed_keyframes = 3, .points = 1500, .observe_probability = 0.42, .outlier_fraction = 0.05});
     return s;
 }
 
@@ -104,17 +101,12 @@ void BM_LocalBa(benchmark::State& state, ceres::LinearSolverType solver, bool sp
 }
 
 const test::BundleScene& drive_scene() {
-    static const test::BundleScene s = [] {
-        Rng rng(2027);
-        test::BundleSceneOptions o;
-        o.keyframes = 16;
-        o.fixed_keyframes = 6;
-        o.points = 2850;
-        o.keyframe_spacing_m = 2.0;
-        o.observe_probability = 0.2;
-        o.outlier_fraction = 0.05;
-        return test::make_bundle_scene(rng, o);
-    }();
+    static const test::BundleScene s = seeded_scene(2027, {.keyframes = 16,
+                                                            .fixed_keyframes = 6,
+                                                            .points = 2850,
+                                                            .keyframe_spacing_m = 2.0,
+                                                            .observe_probability = 0.2,
+                                                            .outlier_fraction = 0.05});
     return s;
 }
 
