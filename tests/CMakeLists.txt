@@ -86,11 +86,13 @@ add_dependencies(mlpslam_all_tests ${MLPSLAM_TEST_TARGETS})
 # Cases tagged [cpu-avx2] / [cpu-avx512] compare a SIMD backend with the scalar one: they get one
 # ctest entry per instruction set that reports itself skipped (exit 77) when the CPU lacks it.
 set(MLPSLAM_CPU_SPEC "~[cpu-avx2]~[cpu-avx512]")
+# -w NoTests: a registered name that matches no test case fails instead of passing empty. Test
+# names must not hold ';' (CMake splits the name there); commas are escaped by the discovery.
 foreach(exe IN LISTS MLPSLAM_TEST_TARGETS)
   if(MLPSLAM_SANITIZE)
-    catch_discover_tests(${exe} TEST_SPEC "~[slow]~[.]${MLPSLAM_CPU_SPEC}" PROPERTIES TIMEOUT 900)
+    catch_discover_tests(${exe} TEST_SPEC "~[slow]~[.]${MLPSLAM_CPU_SPEC}" EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 900)
   else()
-    catch_discover_tests(${exe} TEST_SPEC "~[.]${MLPSLAM_CPU_SPEC}" PROPERTIES TIMEOUT 900)
+    catch_discover_tests(${exe} TEST_SPEC "~[.]${MLPSLAM_CPU_SPEC}" EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 900)
   endif()
 endforeach()
 foreach(isa avx2 avx512)

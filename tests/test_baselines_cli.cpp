@@ -100,7 +100,7 @@ TEST_CASE("classify-eval --json: shape and fixed-seed determinism", "[baselines]
     }
 }
 
-TEST_CASE("classify-eval --seeds gives mean and std; filters and generalisation mode run", "[baselines][cli]") {
+TEST_CASE("classify-eval --seeds gives mean and std, filters and generalisation mode run", "[baselines][cli]") {
     TempDir dir;
     const auto csv = write_synthetic(dir, "syn.csv", 4, 6);
     const auto other = write_synthetic(dir, "other.csv", 5, 6);

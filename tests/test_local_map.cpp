@@ -101,7 +101,7 @@ TEST_CASE("map points come from admitted stereo keypoints, close first, 100-poin
     CHECK(far.last_created_points() == 240);
 }
 
-TEST_CASE("covisibility counts shared points; culling retires the weak ones", "[map]") {
+TEST_CASE("covisibility counts shared points, culling retires the weak ones", "[map]") {
     const SyntheticWorld world(300);
     LocalMap map(kCamera);
     std::vector<std::size_t> s0, s1;
@@ -145,7 +145,7 @@ TEST_CASE("covisibility counts shared points; culling retires the weak ones", "[
         if (p != kNoMapId) CHECK(map.point(p).observations.size() == 2);
 }
 
-TEST_CASE("projection search finds the right keypoint; refused keypoints get a vote instead", "[map]") {
+TEST_CASE("projection search finds the right keypoint, refused keypoints get a vote instead", "[map]") {
     // Every keypoint is at level 0, so keep the points far enough for the predicted level to
     // stay at 0 or 1 over one frame.
     const SyntheticWorld world(400, 3, 10.0);
@@ -201,7 +201,7 @@ TEST_CASE("projection search finds the right keypoint; refused keypoints get a v
     }
 }
 
-TEST_CASE("the tracker follows a synthetic drive; refused keypoints never become map points and retire theirs",
+TEST_CASE("the tracker follows a synthetic drive, refused keypoints never become map points and retire theirs",
           "[map]") {
     const SyntheticWorld world(1500, 5);
     LocalMapTrackerConfig config;
@@ -309,7 +309,7 @@ TEST_CASE("the BA window frees the newest keyframes, anchors the others, and dro
     static_assert(!kRunsBundleAdjustment<NoBundleAdjustment>);
 }
 
-TEST_CASE("far keypoints are mono observations of the BA window; close ones stay stereo", "[map]") {
+TEST_CASE("far keypoints are mono observations of the BA window, close ones stay stereo", "[map]") {
     const SyntheticWorld world(1500, 11);
     const double close_m = LocalMapConfig{}.close_depth_baselines * kCamera.baseline_m;
     for (const bool far_mono : {true, false}) {

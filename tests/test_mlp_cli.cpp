@@ -100,7 +100,7 @@ TEST_CASE("mlpslam train and predict", "[mlp][cli]") {
     std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("mlpslam train --context-features saves an mlp+ model; predict reads its inputs back", "[mlp][cli]") {
+TEST_CASE("mlpslam train --context-features saves an mlp+ model, predict reads its inputs back", "[mlp][cli]") {
     const auto dir = std::filesystem::temp_directory_path() / "mlpslam_test_mlp_cli_plus";
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);

@@ -113,7 +113,7 @@ TEST_CASE("MLP weights file is read by the one line reader: line cap, CR endings
     CHECK_THAT(parse_error("mlpslam-mlp 2\n" + long_comment + "\n"), Catch::Contains("model.txt:2"));
 }
 
-TEST_CASE("MLP weights file version 2 names the inputs; version 1 still loads", "[mlp][io]") {
+TEST_CASE("MLP weights file version 2 names the inputs, version 1 still loads", "[mlp][io]") {
     MlpModel plus = test::random_mlp({5, 8, 2}, 4);
     plus.inputs = {"e_I", "e_D", "e_Re", "depth_z", "box_u"};
     std::istringstream in(to_text(plus));

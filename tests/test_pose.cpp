@@ -376,7 +376,7 @@ TEST_CASE("degenerate input is a reported failure with its reason, never a pose"
     }
 }
 
-TEST_CASE("points left out of the first round come back when they fit; every point's chi2 is reported", "[pose]") {
+TEST_CASE("points left out of the first round come back when they fit, every point's chi2 is reported", "[pose]") {
     Rng rng(8);
     const PoseScene s = make_pose_scene(rng, {.points = 200, .noise_px = 0.5});
     std::vector<std::uint8_t> use(s.points.size(), 1), start(s.points.size(), 1);

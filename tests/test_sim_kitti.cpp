@@ -194,7 +194,7 @@ TEST_CASE("exact simulated labels agree with the 3-D-box rule", "[sim]") {
     fs::remove_all(root);
 }
 
-TEST_CASE("mlpslam simulate and label --kitti-odom end to end; bad values exit 2", "[sim]") {
+TEST_CASE("mlpslam simulate and label --kitti-odom end to end, bad values exit 2", "[sim]") {
     const fs::path root = fresh_dir("cli");
     auto r = run({"simulate", "--out", root.string(), "--seq", "07", "--scenario", "static", "--frames", "3", "--seed", "5", "--json"});
     REQUIRE(r.status == 0);
