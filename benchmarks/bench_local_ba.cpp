@@ -115,12 +115,11 @@ void BM_LocalBaDrive(benchmark::State& state, int second_pass_iterations) {
     CeresLocalBaConfig config;
     config.second_pass_iterations = second_pass_iterations;
     std::vector<double> ms;
-    for (auto _ : state) ms.push_back(median_adjust_ms(s, config, 1));
+    BundleProblem adjusted;  // the last iteration's result
+    for (auto _ : state) ms.push_back(median_adjust_ms(s, config, 1, &adjusted));
     std::sort(ms.begin(), ms.end());
     const double median_ms = ms[ms.size() / 2];
     const double orb_slam2_ms = median_adjust_ms(s, CeresLocalBaConfig{}, 5);
-    BundleProblem adjusted;
-    (void)median_adjust_ms(s, config, 1, &adjusted);
     std::vector<RigidMotion> free_estimate, free_truth;
     for (std::size_t k = 0; k < s.true_poses.size(); ++k)
         if (s.problem.keyframe_fixed[k] == 0) free_estimate.push_back(adjusted.keyframe_poses[k]), free_truth.push_back(s.true_poses[k]);

@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
             frames.push_back(frontend.process(images.left, images.right));
         }
         const auto& truth = seq.ground_truth_at_image_times.empty() ? seq.ground_truth : seq.ground_truth_at_image_times;
-        auto ray = [&](const cv::KeyPoint& k) { return Eigen::Vector3d((k.pt.x - c.cx) / c.fx, (k.pt.y - c.cy) / c.fy, 1.0); };
+        auto ray = [&](const cv::KeyPoint& k) { return c.back_project(k.pt.x, k.pt.y, 1.0); };  // z = 1
         std::vector<Sample> samples;
         for (std::size_t t = 0; t + gap < seq.size(); ++t) {
             const opencv::StereoFrame& a = frames[t];

@@ -4,6 +4,8 @@
 #include "mlpslam/cli.hpp"
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -19,6 +21,12 @@ inline int run_cli(const std::vector<std::string>& args, std::string& out, std::
     out = o.str();
     err = e.str();
     return status;
+}
+
+/// The whole content of file `p` (empty when it cannot be read).
+inline std::string slurp(const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 /// An empty folder `name` under the temporary directory (emptied when it exists).

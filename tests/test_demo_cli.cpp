@@ -15,8 +15,6 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -34,9 +32,7 @@ TEST_CASE("the embedded default model is data/models/default.txt", "[demo][model
     const fs::path file = fs::path(MLPSLAM_SOURCE_DIR) / "data" / "models" / "default.txt";
     INFO("committed default model: " << file.string());
     REQUIRE(fs::exists(file));
-    std::ifstream in(file, std::ios::binary);
-    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-    CHECK(text == cli::default_model_text());
+    CHECK(test::slurp(file) == cli::default_model_text());
     const MlpModel m = cli::default_model();
     CHECK(m.input_names().front() == "e_I");
     CHECK(m.layer_sizes().back() == 2);

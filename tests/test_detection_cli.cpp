@@ -15,8 +15,6 @@
 #include "mlpslam/cli.hpp"
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -24,17 +22,6 @@
 namespace fs = std::filesystem;
 using namespace mlpslam;
 using namespace mlpslam::test;
-using test::run_cli;
-using test::scratch;
-
-namespace {
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-}  // namespace
 
 TEST_CASE("detector stand-in on the shared drive's tracklet boxes", "[detection][real]") {
     require_drive();

@@ -159,8 +159,7 @@ TEST_CASE("mlpslam train and predict refuse bad options and models before any wo
     // a model with a non-UTF-8 trained_on prints valid JSON
     REQUIRE(run_cli({"train", "--data", csv, "--out", model, "--epochs", "2", "--hidden", "4"}, out, err) == 0);
     {
-        std::ifstream in(model);
-        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        std::string text = test::slurp(model);
         const auto at = text.find("trained_on ");
         text.insert(at + 11, "\xFF\xC3 ");
         std::ofstream(model) << text;

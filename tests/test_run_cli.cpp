@@ -23,7 +23,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -31,15 +30,8 @@
 namespace fs = std::filesystem;
 using namespace mlpslam;
 using namespace mlpslam::test;
-using test::run_cli;
-using test::scratch;
 
 namespace {
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 /// A small MLP on toy errors, for the classifier modes (the point is the plumbing, not accuracy).
 std::string toy_model(const fs::path& dir) {

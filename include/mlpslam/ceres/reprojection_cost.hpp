@@ -40,6 +40,14 @@ inline void write_reprojection_jacobians(const Eigen::Matrix<double, Rows, 3>& d
 [[nodiscard]] inline bool wants_jacobian(double** jacobians) noexcept {
     return jacobians != nullptr && (jacobians[0] != nullptr || jacobians[1] != nullptr);
 }
+
+// One observation as the cost functions hold it: the camera (not owned), left pixel, right
+// column (stereo only) and sqrt(information).
+struct Observation {
+    const StereoCamera* camera = nullptr;
+    double u = 0, v = 0, right_u = 0;
+    double sqrt_information = 1;
+};
 }  // namespace detail
 
 /// A reprojection residual of `Rows` rows (3 stereo, 2 mono) over the parameter blocks
@@ -54,11 +62,7 @@ class ReprojectionCost final
 public:
     /// Sets the observation: left pixel (u, v), right column (stereo only) and sqrt(information).
     void set(const StereoCamera& camera, double u, double v, double right_u, double sqrt_information) noexcept {
-        camera_ = &camera;
-        u_ = u;
-        v_ = v;
-        right_u_ = right_u;
-        sqrt_information_ = sqrt_information;
+        o_ = {&camera, u, v, right_u, sqrt_information};
     }
 
     /// Returns false (Ceres rejects the step) when the point is not in front of the camera.
@@ -70,23 +74,21 @@ public:
         Eigen::Matrix<double, Rows, 6> j;
         bool ok;
         if constexpr (Rows == 3)
-            ok = stereo_residual(*camera_, pose, x, u_, v_, right_u_, r, want_jacobian ? &j : nullptr);
+            ok = stereo_residual(*o_.camera, pose, x, o_.u, o_.v, o_.right_u, r, want_jacobian ? &j : nullptr);
         else
-            ok = mono_residual(*camera_, pose, x, u_, v_, r, want_jacobian ? &j : nullptr);
+            ok = mono_residual(*o_.camera, pose, x, o_.u, o_.v, r, want_jacobian ? &j : nullptr);
         if (!ok) return false;
         Eigen::Map<Eigen::Matrix<double, Rows, 1>> weighted(residuals);
-        weighted = sqrt_information_ * r;
+        weighted = o_.sqrt_information * r;
         // The translation columns of the left-twist Jacobian are d residual / d y, y = R x + t.
         if (want_jacobian)
-            detail::write_reprojection_jacobians<Rows>(sqrt_information_ * j.template leftCols<3>(), x, pose.rotation,
+            detail::write_reprojection_jacobians<Rows>(o_.sqrt_information * j.template leftCols<3>(), x, pose.rotation,
                                                        jacobians);
         return true;
     }
 
 private:
-    const StereoCamera* camera_ = nullptr;
-    double u_ = 0, v_ = 0, right_u_ = 0;
-    double sqrt_information_ = 1;
+    detail::Observation o_;
 };
 
 /// The 3-row stereo residual (u, v, u_R).
@@ -107,11 +109,7 @@ class StereoHalfCost final : public ceres::SizedCostFunction<2, detail::kPoseBlo
 public:
     /// Sets the observation: left pixel (u, v), right column and sqrt(information).
     void set(const StereoCamera& camera, double u, double v, double right_u, double sqrt_information) noexcept {
-        camera_ = &camera;
-        u_ = u;
-        v_ = v;
-        right_u_ = right_u;
-        sqrt_information_ = sqrt_information;
+        o_ = {&camera, u, v, right_u, sqrt_information};
     }
 
     /// chi2 of the whole 3-row residual at the last evaluation (read by JointHuberLoss).
@@ -123,8 +121,8 @@ public:
         const bool want_jacobian = detail::wants_jacobian(jacobians);
         Eigen::Vector3d r;
         StereoJacobian j;
-        if (!stereo_residual(*camera_, pose, x, u_, v_, right_u_, r, want_jacobian ? &j : nullptr)) return false;
-        r *= sqrt_information_;
+        if (!stereo_residual(*o_.camera, pose, x, o_.u, o_.v, o_.right_u, r, want_jacobian ? &j : nullptr)) return false;
+        r *= o_.sqrt_information;
         chi2_ = r.squaredNorm();
         Eigen::Map<Eigen::Vector2d> out(residuals);
         if constexpr (Half == 0)
@@ -134,18 +132,16 @@ public:
         if (want_jacobian) {
             Eigen::Matrix<double, 2, 3> dr_dy;
             if constexpr (Half == 0)
-                dr_dy = sqrt_information_ * j.topLeftCorner<2, 3>();
+                dr_dy = o_.sqrt_information * j.topLeftCorner<2, 3>();
             else
-                dr_dy << sqrt_information_ * j.block<1, 3>(2, 0), Eigen::RowVector3d::Zero();
+                dr_dy << o_.sqrt_information * j.block<1, 3>(2, 0), Eigen::RowVector3d::Zero();
             detail::write_reprojection_jacobians<2>(dr_dy, x, pose.rotation, jacobians);
         }
         return true;
     }
 
 private:
-    const StereoCamera* camera_ = nullptr;
-    double u_ = 0, v_ = 0, right_u_ = 0;
-    double sqrt_information_ = 1;
+    detail::Observation o_;
     mutable double chi2_ = 0;  // written by Evaluate, read by the block's own loss right after
 };
 
