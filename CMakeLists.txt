@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.23)
-project(mlpslam VERSION 0.1.0 DESCRIPTION "Dynamic feature filters for stereo visual odometry (MLP-SLAM)" LANGUAGES CXX)
+project(mlpslam VERSION 0.2.0 DESCRIPTION "Dynamic feature filters for stereo visual odometry (MLP-SLAM)" LANGUAGES CXX)
 
 # Tests, benchmarks, tools and install are on only when this is the top-level project.
 if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
@@ -70,7 +70,8 @@ if(MLPSLAM_HAVE_OPENCV)
   set_target_properties(mlpslam_opencv PROPERTIES EXPORT_NAME opencv)
   target_sources(mlpslam_opencv INTERFACE FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR}/include
                                           FILES ${MLPSLAM_OPENCV_HEADERS})
-  target_link_libraries(mlpslam_opencv INTERFACE mlpslam mlpslam::opencv_libraries)
+  find_package(Threads REQUIRED)  # StereoOrbFrontend extracts the right image on a second thread
+  target_link_libraries(mlpslam_opencv INTERFACE mlpslam mlpslam::opencv_libraries Threads::Threads)
   if(TARGET pugixml::pugixml)
     target_link_libraries(mlpslam_opencv INTERFACE pugixml::pugixml)
     set(MLPSLAM_OPENCV_WITH_PUGIXML ON)

@@ -4,8 +4,8 @@
 
 #include <benchmark/benchmark.h>
 #include <mlpslam/baselines.hpp>
-#include <mlpslam/box_context.hpp>
 #include <mlpslam/random.hpp>
+#include <mlpslam/stages/box_context.hpp>
 
 #include <cmath>
 #include <cstdint>

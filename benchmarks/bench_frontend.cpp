@@ -1,10 +1,14 @@
 // Stereo ORB frontend per-stage latency on the first 20 stereo frames of the shared KITTI raw
 // drive: extraction (both images), stereo matching, temporal matching (descriptor and predicted).
 // Each benchmark reports the manual time of its stage (mean per frame) and a median_ms counter
-// (median over every processed frame).
+// (median over every processed frame). BM_FrontendExtractionParallel times the extraction with
+// the right image on a second thread (the default) against one after the other, frame by frame
+// in the same run (x_sequential: median parallel / median sequential, wall time), and checks that
+// both give the same keypoints.
 
 #include <mlpslam/kitti/raw.hpp>
 #include <mlpslam/opencv/stereo_orb_frontend.hpp>
+#include <mlpslam/statistics.hpp>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/imgcodecs.hpp>
@@ -57,11 +61,7 @@ const Drive& drive() {
     return d;
 }
 
-double median(std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-    return v[v.size() / 2];
-}
+double median(std::vector<double> v) { return v.empty() ? 0.0 : mlpslam::median_of(std::move(v)); }
 
 enum class Stage { Extraction, Stereo };
 
@@ -93,6 +93,39 @@ void run_process(benchmark::State& state, Stage stage) {
 }
 
 void BM_FrontendExtraction(benchmark::State& state) { run_process(state, Stage::Extraction); }
+
+void BM_FrontendExtractionParallel(benchmark::State& state) {
+    const Drive& d = drive();
+    if (!d.error.empty()) {
+        state.SkipWithError(d.error.c_str());
+        return;
+    }
+    mlpslam::opencv::OrbFrontendConfig sequential_config;
+    sequential_config.parallel_extraction = false;
+    mlpslam::opencv::StereoOrbFrontend parallel(d.camera), sequential(d.camera, sequential_config);
+    std::vector<double> parallel_ms, sequential_ms;
+    int i = 0;
+    for (auto _ : state) {
+        const auto& l = d.left[static_cast<std::size_t>(i)];
+        const auto& r = d.right[static_cast<std::size_t>(i)];
+        const auto f = parallel.process(l, r);
+        const double ms = parallel.last_timings().extraction_ms;
+        const auto g = sequential.process(l, r);  // the baseline, the same frame
+        if (f.size() != g.size() || f.stereo_count() != g.stereo_count()) {
+            state.SkipWithError("parallel and sequential extraction gave different keypoints");
+            return;
+        }
+        benchmark::DoNotOptimize(f.depth_m.data());
+        state.SetIterationTime(ms * 1e-3);
+        parallel_ms.push_back(ms);
+        sequential_ms.push_back(sequential.last_timings().extraction_ms);
+        i = (i + 1) % kFrames;
+    }
+    state.counters["median_ms"] = median(parallel_ms);
+    state.counters["sequential_median_ms"] = median(sequential_ms);
+    state.counters["x_sequential"] = median(parallel_ms) / median(sequential_ms);
+    state.SetLabel("wall time; x_sequential: parallel / sequential median, frame by frame in this run");
+}
 void BM_FrontendStereo(benchmark::State& state) { run_process(state, Stage::Stereo); }
 
 void run_temporal(benchmark::State& state, bool predicted) {
@@ -133,6 +166,7 @@ void BM_FrontendTemporalPredicted(benchmark::State& state) { run_temporal(state,
 }  // namespace
 
 BENCHMARK(BM_FrontendExtraction)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3 * kFrames);
+BENCHMARK(BM_FrontendExtractionParallel)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3 * kFrames);
 BENCHMARK(BM_FrontendStereo)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3 * kFrames);
 BENCHMARK(BM_FrontendTemporalDescriptor)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3 * (kFrames - 1));
 BENCHMARK(BM_FrontendTemporalPredicted)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(3 * (kFrames - 1));

@@ -22,6 +22,7 @@
 
 // Ceres' headers bring glog; nothing here uses its macros.
 #include <mlpslam/ceres/local_ba.hpp>
+#include <mlpslam/statistics.hpp>
 
 #include <benchmark/benchmark.h>
 
@@ -65,8 +66,7 @@ double median_adjust_ms(const test::BundleScene& scene, const CeresLocalBaConfig
         benchmark::DoNotOptimize(result);
         if (last != nullptr) *last = std::move(p);
     }
-    std::sort(t.begin(), t.end());
-    return t[t.size() / 2];
+    return upper_median_in_place(std::span<double>(t));
 }
 
 void BM_LocalBa(benchmark::State& state, ceres::LinearSolverType solver, bool split = true) {

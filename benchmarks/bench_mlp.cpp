@@ -12,7 +12,7 @@
 #include "mlp_eigen_reference.hpp"
 
 #include <benchmark/benchmark.h>
-#include <mlpslam/mlp.hpp>
+#include <mlpslam/mlp/classifier.hpp>
 #include <mlpslam/random.hpp>
 
 #include <algorithm>

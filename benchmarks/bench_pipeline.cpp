@@ -7,14 +7,14 @@
 //   build/release/bin/bench_pipeline --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
 #include <mlpslam/baselines.hpp>
-#include <mlpslam/kitti/sequence.hpp>
-#include <mlpslam/mlp_batch.hpp>
-#include <mlpslam/mlp_io.hpp>
+#include <mlpslam/mlp/batch.hpp>
+#include <mlpslam/mlp/io.hpp>
 #include <mlpslam/opencv/image.hpp>
 #include <mlpslam/opencv/stereo_orb_frontend.hpp>
-#include <mlpslam/pipeline.hpp>
+#include <mlpslam/pipeline/filter_pipeline.hpp>
 #include <mlpslam/pose.hpp>
 #include <mlpslam/statistics.hpp>
+#include <mlpslam/vo/sequence.hpp>
 
 #include <benchmark/benchmark.h>
 
@@ -47,7 +47,7 @@ const Frames& frames() {
         Frames out;
         try {
             const auto date = fs::path(MLPSLAM_SHARED_DATA_DIR) / "kitti_raw" / "2011_09_26";
-            kitti::StereoSequence seq = kitti::raw_sequence(date, "2011_09_26_drive_0001_sync");
+            vo::StereoSequence seq = vo::raw_sequence(date, "2011_09_26_drive_0001_sync");
             out.camera = seq.camera;
             opencv::StereoOrbFrontend frontend(seq.camera);
             opencv::StereoFrame previous;

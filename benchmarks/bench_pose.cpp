@@ -18,6 +18,7 @@
 
 #include <benchmark/benchmark.h>
 #include <mlpslam/pose.hpp>
+#include <mlpslam/statistics.hpp>
 
 #include <algorithm>
 #include <array>
@@ -96,8 +97,7 @@ double median_seconds(F&& f, int repeats) {
         const auto b = std::chrono::steady_clock::now();
         t.push_back(std::chrono::duration<double>(b - a).count() / repeats);
     }
-    std::sort(t.begin(), t.end());
-    return t[2];
+    return mlpslam::upper_median_in_place(std::span<double>(t));
 }
 
 template <class F>

@@ -12,8 +12,9 @@
 //
 // Moving objects are kept out: keypoints inside the boxes of objects the tracklets mark moving.
 
-#include <mlpslam/kitti/sequence.hpp>
 #include <mlpslam/opencv/stereo_orb_frontend.hpp>
+#include <mlpslam/vo/sequence.hpp>
+#include <mlpslam/statistics.hpp>
 
 #include <Eigen/Dense>
 
@@ -33,12 +34,10 @@ struct Sample {
 };
 
 double median(std::vector<double> v) {
-    if (v.empty()) return std::nan("");
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-    return v[v.size() / 2];
+    return v.empty() ? std::nan("") : mlpslam::upper_median_in_place(std::span<double>(v));
 }
 
-bool in_moving_box(const mlpslam::kitti::StereoSequence& s, std::size_t frame, float u, float v) {
+bool in_moving_box(const mlpslam::vo::StereoSequence& s, std::size_t frame, float u, float v) {
     if (!s.has_boxes()) return false;
     for (std::size_t b = 0; b < s.boxes[frame].size(); ++b) {
         if (s.box_is_moving[frame][b] != 0 && s.boxes[frame][b].box.contains(u, v)) return true;
@@ -55,7 +54,7 @@ int main(int argc, char** argv) {
     }
     try {
         using namespace mlpslam;
-        const kitti::StereoSequence seq = kitti::raw_sequence(argv[1], argv[2]);
+        const vo::StereoSequence seq = vo::raw_sequence(argv[1], argv[2]);
         const std::size_t gap = argc > 3 ? static_cast<std::size_t>(std::stoul(argv[3])) : 3;
         const double min_parallax_deg = argc > 4 ? std::stod(argv[4]) : 2.0;
         if (gap < 1 || gap >= seq.size()) throw InvalidArgument("K must be in [1, frames)");

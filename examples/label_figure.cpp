@@ -6,10 +6,11 @@
 //
 // The PNG is encoded in memory and written through write_file_atomically (temporary, then rename).
 
-#include <mlpslam/atomic_file.hpp>
-#include <mlpslam/dataset.hpp>
+#include <mlpslam/io/atomic_file.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
 #include <mlpslam/kitti/raw.hpp>
-#include <mlpslam/kitti/tracklets.hpp>
+#include <mlpslam/label/tracklet_objects.hpp>
+#include <mlpslam/opencv/image.hpp>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -28,10 +29,10 @@ int main(int argc, char** argv) {
         using namespace mlpslam;
         const LabelledDataset ds = read_labelled_csv(argv[1]);
         const kitti::RawDrive drive = kitti::load_raw_drive(argv[2], argv[3]);
-        const kitti::DriveObjects objects = kitti::load_drive_objects(drive);
+        const label::DriveObjects objects = label::load_drive_objects(drive);
         const int frame = std::stoi(argv[4]);
         if (frame < 0 || static_cast<std::size_t>(frame) >= drive.size()) throw InvalidArgument("frame out of range");
-        const cv::Mat gray = drive.load_images(static_cast<std::size_t>(frame)).left;
+        const cv::Mat gray = opencv::read_stereo_pair(drive.image_files(static_cast<std::size_t>(frame))).left;
         cv::Mat image;
         cv::cvtColor(gray, image, cv::COLOR_GRAY2BGR);
         for (const auto& o : objects.by_frame[static_cast<std::size_t>(frame)]) {

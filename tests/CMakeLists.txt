@@ -77,6 +77,22 @@ else()
   list(JOIN _names " " _names)
   message(STATUS "mlpslam: OpenCV not found: only mlpslam_core_tests; skipping ${_names}")
 endif()
+# Precompiled headers: Catch2, Eigen and the standard headers most test files include (and for
+# mlpslam_tests OpenCV and nlohmann/json), compiled once per executable instead of once per test
+# file. Third-party headers only, so a test file still has to include what it uses from mlpslam.
+# The Ceres test files are left out: glog's CHECK (through Ceres) must come before Catch2's.
+if(MLPSLAM_CERES_TEST_FILES)
+  set_source_files_properties(${MLPSLAM_CERES_TEST_FILES} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+endif()
+set(MLPSLAM_TEST_PCH <catch2/catch.hpp> <Eigen/Core> <Eigen/Geometry> <algorithm> <cmath> <filesystem> <fstream>
+                     <limits> <sstream> <string> <vector>)
+if(NOT MLPSLAM_CORE_TEST_FILTER)
+  target_precompile_headers(mlpslam_core_tests PRIVATE ${MLPSLAM_TEST_PCH})
+endif()
+if(TARGET mlpslam_tests)
+  target_precompile_headers(mlpslam_tests PRIVATE ${MLPSLAM_TEST_PCH} <opencv2/core.hpp> <nlohmann/json.hpp>)
+endif()
+
 # One target that builds every test executable there is (the sanitize build preset uses it).
 add_custom_target(mlpslam_all_tests)
 add_dependencies(mlpslam_all_tests ${MLPSLAM_TEST_TARGETS})

@@ -4,7 +4,7 @@
 // Catch2 v2 has no SKIP, so a case that would compare nothing reports itself skipped this way.
 #define CATCH_CONFIG_RUNNER
 #include <catch2/catch.hpp>
-#include <mlpslam/mlp.hpp>
+#include <mlpslam/mlp/classifier.hpp>
 
 #include <cstdio>
 #include <string_view>

@@ -63,7 +63,7 @@ inline ToyFeatureSet separable_toy_set(std::size_t count, std::uint64_t seed) {
     return s;
 }
 
-/// Noisy and heavy-tailed like the real drive (design section 8): e_Re lognormal with a static
+/// Noisy and heavy-tailed like the real drive (docs/results.md): e_Re lognormal with a static
 /// median of 2.4 px^2 and a dynamic median of 20 px^2 (the classes overlap: about 85 % is the best
 /// achievable accuracy), 3 % of static points are mismatches with e_Re up to 3e5 px^2 and large
 /// e_I and e_D, e_D is blind (same distribution in both classes), e_I is noise.

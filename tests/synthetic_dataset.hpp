@@ -1,5 +1,5 @@
 #pragma once
-// A deterministic synthetic labelled dataset that mimics the real drive (design section 8), for
+// A deterministic synthetic labelled dataset that mimics the real drive (docs/results.md), for
 // developing and testing classifiers before (and besides) the real CSVs:
 //  - frames with several boxes; each box is one track (parked car, moving car / cyclist, or a
 //    far "tram" whose motion is below a pixel); per box an object depth cluster plus background
@@ -14,7 +14,7 @@
 //  - ambiguous: a shell of points around moving objects whose label is a coin flip.
 // Columns: the paper's eleven plus track, object (class name), ambiguous (0/1), motion_px.
 
-#include <mlpslam/dataset.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
 #include <mlpslam/random.hpp>
 
 #include <algorithm>

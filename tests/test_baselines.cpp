@@ -5,13 +5,13 @@
 
 #include <catch2/catch.hpp>
 #include <mlpslam/baselines.hpp>
+#include <mlpslam/classify/concepts.hpp>
+#include <mlpslam/classify/metrics.hpp>
 #include <mlpslam/concepts.hpp>
-#include <mlpslam/classifier.hpp>
-#include <mlpslam/dataset.hpp>
 #include <mlpslam/eval/dataset_batch.hpp>
-#include <mlpslam/metrics.hpp>
-#include <mlpslam/point_batch.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
 #include <mlpslam/random.hpp>
+#include <mlpslam/stages/point_batch.hpp>
 
 #include <algorithm>
 #include <cmath>

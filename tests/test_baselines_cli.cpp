@@ -5,7 +5,7 @@
 
 #include <catch2/catch.hpp>
 #include <mlpslam/cli.hpp>
-#include <mlpslam/dataset.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
 
 #include <nlohmann/json.hpp>
 

@@ -4,10 +4,10 @@
 #include "synthetic_dataset.hpp"
 
 #include <catch2/catch.hpp>
-#include <mlpslam/box_context.hpp>
-#include <mlpslam/depth_filter.hpp>
 #include <mlpslam/eval/dataset_batch.hpp>
 #include <mlpslam/random.hpp>
+#include <mlpslam/stages/box_context.hpp>
+#include <mlpslam/stages/depth_filter.hpp>
 
 #include <cmath>
 #include <vector>

@@ -7,9 +7,9 @@
 
 #ifdef MLPSLAM_HAVE_LIBSVM
 #include <mlpslam/baselines.hpp>
+#include <mlpslam/baselines/svm.hpp>
+#include <mlpslam/classify/metrics.hpp>
 #include <mlpslam/concepts.hpp>
-#include <mlpslam/metrics.hpp>
-#include <mlpslam/svm.hpp>
 
 #include <cmath>
 #include <vector>

@@ -1,10 +1,10 @@
-// The design card's third use: every classifier evaluated directly on the committed labelled
+// The library's third use: every classifier evaluated directly on the committed labelled
 // CSV built from the real KITTI drive (data/kitti_raw_2011_09_26_0001_k1.csv).
 #include <catch2/catch.hpp>
 
 #include "mlpslam/cli.hpp"
 
-#include <mlpslam/dataset.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -73,7 +73,7 @@ TEST_CASE("real data: every method runs on the filtered K=1 set, with sane fitte
     const auto& svm = m.at("svm")["params"];
     CHECK(svm["C"].get<double>() > 0.0);
     CHECK(svm["gamma"].get<double>() > 0.0);
-    // The learned classifiers beat e_D only, which is blind on this drive (design section 8).
+    // The learned classifiers beat e_D only, which is blind on this drive (docs/results.md).
     const double epipolar = m.at("epipolar")["accuracy"];
     CHECK(epipolar < 0.6);
     for (const char* learned : {"mlp", "mlp+", "svm"}) {

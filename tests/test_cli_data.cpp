@@ -3,7 +3,7 @@
 
 #include "mlpslam/cli.hpp"
 
-#include <mlpslam/dataset.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
 #include <nlohmann/json.hpp>
 
 #include <filesystem>

@@ -6,7 +6,7 @@
 
 #include <catch2/catch.hpp>
 
-#include <mlpslam/kitti/demo.hpp>
+#include <mlpslam/vo/demo.hpp>
 #include <nlohmann/json.hpp>
 
 #include "mlpslam/cli.hpp"
@@ -90,18 +90,18 @@ TEST_CASE("mlpslam demo runs on short sequences and writes its files", "[demo][c
 }
 
 TEST_CASE("run_demo refuses what it cannot run", "[demo]") {
-    kitti::DemoConfig c;
+    vo::DemoConfig c;
     c.model = cli::default_model();
     c.out_dir = scratch("mlpslam_test_demo_refusals");
-    c.modes = {"cfp"};
-    CHECK_THROWS_AS(kitti::run_demo(c), InvalidArgument);
-    c.modes = {"none"};
+    c.modes = {FilterMode::Cfp};
+    CHECK_THROWS_AS(vo::run_demo(c), InvalidArgument);
+    c.modes = {FilterMode::None};
     c.sequences = {{sim::Scenario::Parked, 1, 10}, {sim::Scenario::Parked, 2, 10}};
-    CHECK_THROWS_AS(kitti::run_demo(c), InvalidArgument);
+    CHECK_THROWS_AS(vo::run_demo(c), InvalidArgument);
     c.sequences = {{sim::Scenario::Parked, 1, 10}};
     c.figure_sequence = 1;
-    CHECK_THROWS_AS(kitti::run_demo(c), InvalidArgument);
+    CHECK_THROWS_AS(vo::run_demo(c), InvalidArgument);
     c.figure_sequence = 0;
     c.out_dir.clear();
-    CHECK_THROWS_AS(kitti::run_demo(c), InvalidArgument);
+    CHECK_THROWS_AS(vo::run_demo(c), InvalidArgument);
 }

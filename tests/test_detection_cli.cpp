@@ -1,4 +1,4 @@
-// The detector stand-in on the shared drive's tracklet boxes (kitti::apply_detector) and through
+// The detector stand-in on the shared drive's tracklet boxes (vo::apply_detector) and through
 // `mlpslam run --detector`: ideal leaves the trajectory bytes alone, noisy is deterministic in
 // its seed and reported in the JSON, bad values are refused.
 
@@ -8,8 +8,8 @@
 
 #include "shared_data.hpp"
 
-#include <mlpslam/kitti/detector.hpp>
-#include <mlpslam/kitti/sequence.hpp>
+#include <mlpslam/vo/detector.hpp>
+#include <mlpslam/vo/sequence.hpp>
 #include <nlohmann/json.hpp>
 
 #include "mlpslam/cli.hpp"
@@ -25,10 +25,10 @@ using namespace mlpslam::test;
 
 TEST_CASE("detector stand-in on the shared drive's tracklet boxes", "[detection][real]") {
     require_drive();
-    const kitti::StereoSequence truth = kitti::raw_sequence(kDateDir, kDrive, true);
+    const vo::StereoSequence truth = vo::raw_sequence(kDateDir, kDrive, true);
     REQUIRE(truth.has_boxes());
-    kitti::StereoSequence ideal = truth;
-    const DetectorStandInStats si = kitti::apply_detector(ideal, DetectorStandInConfig{});
+    vo::StereoSequence ideal = truth;
+    const DetectorStandInStats si = vo::apply_detector(ideal, DetectorStandInConfig{});
     CHECK(si.false_positives == 0);
     for (std::size_t t = 0; t < truth.size(); ++t) {
         REQUIRE(ideal.boxes[t].size() == truth.boxes[t].size());
@@ -39,8 +39,8 @@ TEST_CASE("detector stand-in on the shared drive's tracklet boxes", "[detection]
     DetectorStandInConfig config;
     config.kind = DetectorKind::Noisy;
     config.seed = 2;
-    kitti::StereoSequence noisy = truth;
-    const DetectorStandInStats s = kitti::apply_detector(noisy, config);
+    vo::StereoSequence noisy = truth;
+    const DetectorStandInStats s = vo::apply_detector(noisy, config);
     REQUIRE(noisy.boxes.size() == truth.size());
     const double miss = static_cast<double>(s.missed) / static_cast<double>(s.truth_boxes);
     INFO("truth " << s.truth_boxes << " missed " << s.missed << " fp " << s.false_positives << " out "

@@ -5,8 +5,8 @@
 #include <catch2/catch.hpp>
 
 #include <mlpslam/concepts.hpp>
-#include <mlpslam/depth_filter.hpp>
 #include <mlpslam/opencv/stereo_orb_frontend.hpp>
+#include <mlpslam/stages/depth_filter.hpp>
 
 #include <opencv2/core.hpp>
 

@@ -6,18 +6,19 @@
 
 #include "mlpslam/cli.hpp"
 
-#include <mlpslam/atomic_file.hpp>
 #include <mlpslam/camera.hpp>
-#include <mlpslam/dataset.hpp>
+#include <mlpslam/io/atomic_file.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
+#include <mlpslam/io/text_reader.hpp>
+#include <mlpslam/io/trajectory_files.hpp>
 #include <mlpslam/kitti/odometry.hpp>
 #include <mlpslam/kitti/raw.hpp>
 #include <mlpslam/kitti/text.hpp>
 #include <mlpslam/kitti/tracklets.hpp>
 #include <mlpslam/limits.hpp>
+#include <mlpslam/opencv/image.hpp>
 #include <mlpslam/opencv/stereo_orb_frontend.hpp>
 #include <mlpslam/random.hpp>
-#include <mlpslam/text_reader.hpp>
-#include <mlpslam/trajectory.hpp>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -259,7 +260,7 @@ TEST_CASE("images: too small, too large or not the calibration's size are refuse
     TempDir tmp("images");
     const fs::path one = tmp.path / "one.png";
     REQUIRE(cv::imwrite(one.string(), cv::Mat(1, 1, CV_8UC1, cv::Scalar(9))));
-    CHECK_THAT(data_error([&] { (void)kitti::read_gray_image(one); }),
+    CHECK_THAT(data_error([&] { (void)opencv::read_gray_image(one); }),
                Contains("one.png") && Contains("1x1") && Contains("kMinImageSidePx"));
 
     StereoCamera camera;
@@ -280,8 +281,8 @@ TEST_CASE("images: too small, too large or not the calibration's size are refuse
     write_text(seq / "calib.txt", "P0: 700 0 32 0 0 700 32 0 0 0 1 0\nP1: 700 0 32 -378 0 700 32 0 0 0 1 0\n");
     write_text(seq / "times.txt", "0\n0.1\n");
     const auto s = kitti::load_odometry_sequence(tmp.path, "s");
-    CHECK(s.load_images(0).left.cols == 64);
-    CHECK_THAT(data_error([&] { (void)s.load_images(1); }),
+    CHECK(opencv::read_stereo_pair(s.image_files(0)).left.cols == 64);
+    CHECK_THAT(data_error([&] { (void)opencv::read_stereo_pair(s.image_files(1)); }),
                Contains("000001.png") && Contains("96x64") && Contains("calibration says 64x64"));
 }
 

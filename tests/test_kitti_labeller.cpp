@@ -6,11 +6,11 @@
 
 #include "shared_data.hpp"
 
-#include <mlpslam/dataset.hpp>
-#include <mlpslam/kitti/label_geometry.hpp>
-#include <mlpslam/kitti/labeller.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
 #include <mlpslam/kitti/raw.hpp>
-#include <mlpslam/kitti/tracklets.hpp>
+#include <mlpslam/label/geometry.hpp>
+#include <mlpslam/label/labeller.hpp>
+#include <mlpslam/label/tracklet_objects.hpp>
 #include <mlpslam/random.hpp>
 
 #include <Eigen/Geometry>
@@ -36,7 +36,7 @@ const fs::path kCsvK5 = fs::path(MLPSLAM_SOURCE_DIR) / "data" / "kitti_raw_2011_
 // ---- the second implementation ---------------------------------------------------------------
 
 /// The 8 corners of a box of size (l, w, h) grown by `g` on every face, in the camera frame.
-std::array<Eigen::Vector3d, 8> corners_camera(const kitti::FrameObject& o, double g) {
+std::array<Eigen::Vector3d, 8> corners_camera(const label::FrameObject& o, double g) {
     std::array<Eigen::Vector3d, 8> c;
     int i = 0;
     for (double sx : {-1.0, 1.0})
@@ -67,7 +67,7 @@ bool inside_half_spaces(const std::array<Eigen::Vector3d, 8>& c, const Eigen::Ve
 }
 
 /// Any of 4001 samples of the depth interval X (z +- m) / z inside the grown box.
-bool interval_meets(const kitti::FrameObject& o, const Eigen::Vector3d& x, double m, double g) {
+bool interval_meets(const label::FrameObject& o, const Eigen::Vector3d& x, double m, double g) {
     const auto c = corners_camera(o, g);
     for (int i = 0; i <= 4000; ++i) {
         const double s = (x.z() - m + 2.0 * m * i / 4000.0) / x.z();
@@ -79,8 +79,8 @@ bool interval_meets(const kitti::FrameObject& o, const Eigen::Vector3d& x, doubl
 /// The object's motion between two boxes from their 8 corner pairs (Umeyama, no scale), applied
 /// to x, projected, compared with the static prediction.
 /// motion_px is measured with the jitter-smoothed poses, so the corners are taken from those.
-double motion_px_from_corners(const StereoCamera& cam, const RigidMotion& t_rel, kitti::FrameObject a,
-                              kitti::FrameObject b, const Eigen::Vector3d& x) {
+double motion_px_from_corners(const StereoCamera& cam, const RigidMotion& t_rel, label::FrameObject a,
+                              label::FrameObject b, const Eigen::Vector3d& x) {
     a.camera_from_object = a.camera_from_object_smoothed;
     b.camera_from_object = b.camera_from_object_smoothed;
     const auto ca = corners_camera(a, 0.0), cb = corners_camera(b, 0.0);
@@ -95,8 +95,8 @@ double motion_px_from_corners(const StereoCamera& cam, const RigidMotion& t_rel,
     return (proj(moved) - proj(still)).norm();
 }
 
-kitti::FrameObject random_box(Rng& rng) {
-    kitti::FrameObject o;
+label::FrameObject random_box(Rng& rng) {
+    label::FrameObject o;
     o.length_m = rng.uniform(0.4, 6.0), o.width_m = rng.uniform(0.3, 2.5), o.height_m = rng.uniform(0.5, 3.5);
     const Eigen::Matrix3d r = (Eigen::AngleAxisd(rng.uniform(-3.14, 3.14), Eigen::Vector3d::UnitY()) *
                                Eigen::AngleAxisd(-0.5 * 3.14159265358979, Eigen::Vector3d::UnitX()))
@@ -112,11 +112,11 @@ kitti::FrameObject random_box(Rng& rng) {
 
 TEST_CASE("box_containment agrees with corner half-spaces and a sampled depth interval") {
     Rng rng(20261213);
-    const kitti::LabelMarginConfig margin;
+    const label::LabelMarginConfig margin;
     const double bf = 387.57;
     int inside = 0, shell = 0, outside = 0;
     for (int trial = 0; trial < 400; ++trial) {
-        const kitti::FrameObject o = random_box(rng);
+        const label::FrameObject o = random_box(rng);
         const auto nominal = corners_camera(o, 0.0);
         for (int k = 0; k < 10; ++k) {
             // Points near the box: its centre plus an offset of up to 1.5 box sizes.
@@ -126,7 +126,7 @@ TEST_CASE("box_containment agrees with corner half-spaces and a sampled depth in
                 centre + Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)) * 0.75 * size;
             if (x.z() < 1.0) continue;
             const double m = margin.depth_margin_m(x.z(), bf);
-            const auto b = kitti::box_containment(o, x, m, margin.min_margin_m);
+            const auto b = label::box_containment(o, x, m, margin.min_margin_m);
             const bool ref_inside = inside_half_spaces(nominal, x);
             const bool ref_margin = interval_meets(o, x, m, margin.min_margin_m);
             INFO("trial " << trial << " point " << x.transpose() << " margin " << m);
@@ -142,12 +142,12 @@ TEST_CASE("box_containment agrees with corner half-spaces and a sampled depth in
 }
 
 TEST_CASE("depth margin grows like the stereo depth error") {
-    const kitti::LabelMarginConfig m;  // m0 0.15 m, k 2, sigma_d 0.5 px
+    const label::LabelMarginConfig m;  // m0 0.15 m, k 2, sigma_d 0.5 px
     const double bf = 387.57;
     CHECK(m.depth_margin_m(2.0, bf) == Approx(0.15));
     CHECK(m.depth_margin_m(20.0, bf) == Approx(2.0 * 400.0 / bf * 0.5));
     CHECK(m.depth_margin_m(80.0, bf) == Approx(2.0 * 6400.0 / bf * 0.5));
-    kitti::LabelMarginConfig bad;
+    label::LabelMarginConfig bad;
     bad.sigma_disparity_px = -1;
     CHECK_THROWS_AS(bad.validate(), InvalidArgument);
 }
@@ -158,22 +158,22 @@ TEST_CASE("label_correspondence: moving, parked, shell, background, motion_px") 
     Eigen::Matrix3d r;  // object x -> camera z, y -> camera -x... any rotation: x fwd, y left, z up
     r << 0, -1, 0, 0, 0, -1, 1, 0, 0;
     auto make = [&](int id, bool moving, Eigen::Vector3d bottom_centre) {
-        kitti::FrameObject o;
+        label::FrameObject o;
         o.track_id = id;
         o.object_class = moving ? ObjectClass::Cyclist : ObjectClass::Car;
         o.length_m = 2, o.width_m = 1, o.height_m = 2;
         o.camera_from_object = {r, bottom_centre};
         o.camera_from_object_smoothed = o.camera_from_object;
-        o.box_2d = kitti::project_box(cam, o.camera_from_object, o.corners_object());
+        o.box_2d = label::project_box(cam, o.camera_from_object, o.corners_object());
         o.in_image = o.box_2d.is_valid();
         o.moving = moving;
         return o;
     };
     // Ego static; the mover advances 0.5 m along camera x between the frames.
     const RigidMotion ego = RigidMotion::identity();
-    std::vector<kitti::FrameObject> prev{make(1, true, {0, 1, 10}), make(2, false, {3, 1, 10})};
-    std::vector<kitti::FrameObject> cur{make(1, true, {0.5, 1, 10}), make(2, false, {3, 1, 10})};
-    const kitti::LabelMarginConfig margin;
+    std::vector<label::FrameObject> prev{make(1, true, {0, 1, 10}), make(2, false, {3, 1, 10})};
+    std::vector<label::FrameObject> cur{make(1, true, {0.5, 1, 10}), make(2, false, {3, 1, 10})};
+    const label::LabelMarginConfig margin;
     auto corr = [&](Eigen::Vector3d x_prev, Eigen::Vector3d x_cur) {
         Correspondence c;
         const auto p = cam.project(x_prev), q = cam.project(x_cur);
@@ -182,30 +182,30 @@ TEST_CASE("label_correspondence: moving, parked, shell, background, motion_px") 
         return c;
     };
     SECTION("inside the mover: dynamic, motion_px = fx * 0.5 / z") {
-        const auto g = kitti::label_correspondence(cam, ego, prev, cur, corr({0, 0, 9.5}, {0.5, 0, 9.5}), margin);
-        REQUIRE(g.outcome == kitti::LabelOutcome::Labelled);
+        const auto g = label::label_correspondence(cam, ego, prev, cur, corr({0, 0, 9.5}, {0.5, 0, 9.5}), margin);
+        REQUIRE(g.outcome == label::LabelOutcome::Labelled);
         CHECK(g.label == kDynamicClass);
         CHECK(g.track_id == 1);
         CHECK_FALSE(g.ambiguous);
         CHECK(g.motion_px == Approx(720 * 0.5 / 9.5).epsilon(1e-5));
     }
     SECTION("just in front of the mover, within the depth margin: dynamic and ambiguous") {
-        const auto g = kitti::label_correspondence(cam, ego, prev, cur, corr({0, 0, 8.9}, {0.5, 0, 8.9}), margin);
-        REQUIRE(g.outcome == kitti::LabelOutcome::Labelled);
+        const auto g = label::label_correspondence(cam, ego, prev, cur, corr({0, 0, 8.9}, {0.5, 0, 8.9}), margin);
+        REQUIRE(g.outcome == label::LabelOutcome::Labelled);
         CHECK(g.label == kDynamicClass);
         CHECK(g.ambiguous);
     }
     SECTION("far behind the mover: static background of its box") {
-        const auto g = kitti::label_correspondence(cam, ego, prev, cur, corr({0.5, 0, 30}, {0.5, 0, 30}), margin);
-        REQUIRE(g.outcome == kitti::LabelOutcome::Labelled);
+        const auto g = label::label_correspondence(cam, ego, prev, cur, corr({0.5, 0, 30}, {0.5, 0, 30}), margin);
+        REQUIRE(g.outcome == label::LabelOutcome::Labelled);
         CHECK(g.label == kStaticClass);
         CHECK_FALSE(g.in_object);
         CHECK(g.track_id == 1);
         CHECK(g.motion_px == 0.0);
     }
     SECTION("inside the parked car: static, in_object, motion 0") {
-        const auto g = kitti::label_correspondence(cam, ego, prev, cur, corr({3, 0, 9.5}, {3, 0, 9.5}), margin);
-        REQUIRE(g.outcome == kitti::LabelOutcome::Labelled);
+        const auto g = label::label_correspondence(cam, ego, prev, cur, corr({3, 0, 9.5}, {3, 0, 9.5}), margin);
+        REQUIRE(g.outcome == label::LabelOutcome::Labelled);
         CHECK(g.label == kStaticClass);
         CHECK(g.in_object);
         CHECK(g.track_id == 2);
@@ -214,12 +214,12 @@ TEST_CASE("label_correspondence: moving, parked, shell, background, motion_px") 
     SECTION("no depth, outside every box, mover without a previous box") {
         auto c = corr({0, 0, 9.5}, {0.5, 0, 9.5});
         c.depth1_m = 0;
-        CHECK(kitti::label_correspondence(cam, ego, prev, cur, c, margin).outcome == kitti::LabelOutcome::NoDepth);
-        CHECK(kitti::label_correspondence(cam, ego, prev, cur, corr({-6, -3, 9.5}, {-6, -3, 9.5}), margin).outcome ==
-              kitti::LabelOutcome::OutsideBoxes);
-        const std::vector<kitti::FrameObject> none;
-        CHECK(kitti::label_correspondence(cam, ego, none, cur, corr({0, 0, 9.5}, {0.5, 0, 9.5}), margin).outcome ==
-              kitti::LabelOutcome::NoPreviousBox);
+        CHECK(label::label_correspondence(cam, ego, prev, cur, c, margin).outcome == label::LabelOutcome::NoDepth);
+        CHECK(label::label_correspondence(cam, ego, prev, cur, corr({-6, -3, 9.5}, {-6, -3, 9.5}), margin).outcome ==
+              label::LabelOutcome::OutsideBoxes);
+        const std::vector<label::FrameObject> none;
+        CHECK(label::label_correspondence(cam, ego, none, cur, corr({0, 0, 9.5}, {0.5, 0, 9.5}), margin).outcome ==
+              label::LabelOutcome::NoPreviousBox);
     }
 }
 
@@ -284,13 +284,13 @@ TEST_CASE("a sample of the committed K = 1 labels re-derived from the 3-D boxes"
     INFO("committed dataset missing: " << kCsvK1.string());
     REQUIRE(fs::is_regular_file(kCsvK1));
     const auto drive = kitti::load_raw_drive(kDateDir, kDrive);
-    const auto objects = kitti::load_drive_objects(drive);
+    const auto objects = label::load_drive_objects(drive);
     const LabelledDataset ds = read_labelled_csv(kCsvK1);
     const auto track = ds.extra_numbers("track");
     const auto amb = ds.extra_numbers("ambiguous");
     const auto motion = ds.extra_numbers("motion_px");
     const auto in_object = ds.extra_numbers("in_object");
-    const kitti::LabelMarginConfig margin;  // the committed files use the defaults (data/README.md)
+    const label::LabelMarginConfig margin;  // the committed files use the defaults (data/README.md)
     const StereoCamera& cam = drive.camera();
     std::size_t checked = 0, dynamic_checked = 0, ambiguous_checked = 0, parked_checked = 0;
     for (std::size_t i = 0; i < ds.size(); i += 23) {
@@ -365,12 +365,12 @@ TEST_CASE("a sample of the committed K = 1 labels re-derived from the 3-D boxes"
 TEST_CASE("build_labelled_dataset end to end on the first 8 frames of the shared drive", "[slow]") {
     require_drive();
     auto drive = kitti::load_raw_drive(kDateDir, kDrive);
-    auto objects = kitti::load_drive_objects(drive);
+    auto objects = label::load_drive_objects(drive);
     for (auto* v : {&drive.left_images, &drive.right_images}) v->resize(8);
     drive.times_s.resize(8), drive.oxts.resize(8), drive.poses.resize(8), objects.by_frame.resize(8);
-    kitti::LabelBuildConfig config;
+    label::LabelBuildConfig config;
     config.gap = 2;
-    const auto result = kitti::build_labelled_dataset(drive, objects, config);
+    const auto result = label::build_labelled_dataset(drive, objects, config);
     const auto& s = result.summary;
     CHECK(s.frame_pairs == 6);
     REQUIRE(s.rows == result.dataset.size());
@@ -387,11 +387,11 @@ TEST_CASE("build_labelled_dataset end to end on the first 8 frames of the shared
         CHECK(r.id2 - r.id1 == 2);
         Correspondence c;
         c.u1 = r.u1, c.v1 = r.v1, c.depth1_m = r.z1, c.u2 = r.u2, c.v2 = r.v2;
-        const auto g = kitti::label_correspondence(
+        const auto g = label::label_correspondence(
             drive.camera(), drive.relative_motion(static_cast<std::size_t>(r.id1), static_cast<std::size_t>(r.id2)),
             objects.by_frame[static_cast<std::size_t>(r.id1)], objects.by_frame[static_cast<std::size_t>(r.id2)], c,
             config.margin);
-        REQUIRE(g.outcome == kitti::LabelOutcome::Labelled);
+        REQUIRE(g.outcome == label::LabelOutcome::Labelled);
         CHECK(g.label == r.label);
         CHECK(g.track_id == track[i]);
         CHECK(g.motion_px == Approx(motion[i]).margin(1e-4));
@@ -432,12 +432,12 @@ TEST_CASE("smooth_world_track: a straight track stays, jitter shrinks, short tra
         j.rotation = Eigen::AngleAxisd(0.3 + 0.02 * rng.normal(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
         noisy.push_back(j);
     }
-    const auto same = kitti::smooth_world_track(line, times, 5);
+    const auto same = label::smooth_world_track(line, times, 5);
     for (std::size_t k = 0; k < line.size(); ++k) {
         CHECK((same[k].translation - line[k].translation).norm() < 1e-9);
         CHECK((same[k].rotation - line[k].rotation).norm() < 1e-9);
     }
-    const auto smooth = kitti::smooth_world_track(noisy, times, 5);
+    const auto smooth = label::smooth_world_track(noisy, times, 5);
     double raw_err = 0, smooth_err = 0;
     for (std::size_t k = 0; k < line.size(); ++k) {
         raw_err += (noisy[k].translation - line[k].translation).squaredNorm();
@@ -445,6 +445,6 @@ TEST_CASE("smooth_world_track: a straight track stays, jitter shrinks, short tra
         CHECK(smooth[k].is_valid(1e-9));
     }
     CHECK(smooth_err < 0.4 * raw_err);
-    const auto one = kitti::smooth_world_track(std::span<const RigidMotion>(noisy.data(), 1), std::span<const double>(times.data(), 1), 5);
+    const auto one = label::smooth_world_track(std::span<const RigidMotion>(noisy.data(), 1), std::span<const double>(times.data(), 1), 5);
     CHECK((one[0].translation - noisy[0].translation).norm() == 0.0);
 }

@@ -7,7 +7,8 @@
 
 #include <mlpslam/kitti/odometry.hpp>
 #include <mlpslam/kitti/raw.hpp>
-#include <mlpslam/kitti/tracklets.hpp>
+#include <mlpslam/label/tracklet_objects.hpp>
+#include <mlpslam/opencv/image.hpp>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -95,7 +96,7 @@ TEST_CASE("odometry layout loads a fixture: camera, times, poses, images") {
     CHECK(s.poses[2].translation.z() == Approx(2.0));
     const auto rel = s.relative_motion(0, 2);  // camera 0 point seen from camera 2: z decreases by 2
     CHECK((rel * Eigen::Vector3d(0, 0, 5)).z() == Approx(3.0));
-    const auto images = s.load_images(2);
+    const auto images = opencv::read_stereo_pair(s.image_files(2));
     CHECK(images.left.at<std::uint8_t>(3, 4) == 20);
     CHECK(images.right.at<std::uint8_t>(3, 4) == 25);
 
@@ -177,7 +178,7 @@ TEST_CASE("raw drive: the ground truth resampled at the image times removes the 
 TEST_CASE("raw drive tracklets: 15 tracks, the tram and both cyclists move, the 12 cars are parked", "[slow]") {
     require_drive();
     const auto d = kitti::load_raw_drive(kDateDir, kDrive);
-    const auto objects = kitti::load_drive_objects(d);
+    const auto objects = label::load_drive_objects(d);
     REQUIRE(objects.tracks.size() == 15);
     std::map<ObjectClass, int> count, moving;
     for (const auto& t : objects.tracks) {
@@ -207,7 +208,7 @@ TEST_CASE("raw drive tracklets: 15 tracks, the tram and both cyclists move, the 
         }
     CHECK(boxes > 300);
     SECTION("the threshold is settable") {
-        const auto strict = kitti::load_drive_objects(d, 20.0);
+        const auto strict = label::load_drive_objects(d, 20.0);
         for (const auto& t : strict.tracks) CHECK_FALSE(t.moving);
     }
 }
@@ -215,13 +216,13 @@ TEST_CASE("raw drive tracklets: 15 tracks, the tram and both cyclists move, the 
 TEST_CASE("projected box corners agree with a hand-computed box") {
     StereoCamera cam;
     cam.fx = cam.fy = 500, cam.cx = 320, cam.cy = 240, cam.baseline_m = 0.5, cam.width_px = 640, cam.height_px = 480;
-    kitti::FrameObject o;
+    label::FrameObject o;
     o.length_m = 2, o.width_m = 1, o.height_m = 1;
     // Object axes: x -> camera z (depth), y -> camera x, z -> camera -y; bottom centre at (0, 1, 10).
     Eigen::Matrix3d r;
     r << 0, 1, 0, 0, 0, -1, 1, 0, 0;
     o.camera_from_object = {r, Eigen::Vector3d(0, 1, 10)};
-    const auto b = kitti::project_box(cam, o.camera_from_object, o.corners_object());
+    const auto b = label::project_box(cam, o.camera_from_object, o.corners_object());
     // Nearest face at z = 9: x in [-0.5, 0.5], y in [0, 1].
     CHECK(b.x_min == Approx(320 - 500 * 0.5 / 9));
     CHECK(b.x_max == Approx(320 + 500 * 0.5 / 9));
@@ -229,7 +230,7 @@ TEST_CASE("projected box corners agree with a hand-computed box") {
     CHECK(b.y_max == Approx(240 + 500 * 1.0 / 9));
     // Wholly behind the camera: invalid.
     o.camera_from_object.translation = {0, 1, -10};
-    CHECK_FALSE(kitti::project_box(cam, o.camera_from_object, o.corners_object()).is_valid());
+    CHECK_FALSE(label::project_box(cam, o.camera_from_object, o.corners_object()).is_valid());
 }
 
 TEST_CASE("malformed raw files give DataError naming the file") {
@@ -297,7 +298,7 @@ TEST_CASE("malformed raw files give DataError naming the file") {
     }
     SECTION("tracklets: truncated XML") {
         write_text(drive / "tracklet_labels.xml", "<?xml version=\"1.0\"?><boost_serialization><tracklets><count>1</count><item>");
-        require_data_error_naming([&] { (void)kitti::load_drive_objects(d); }, "tracklet_labels.xml");
+        require_data_error_naming([&] { (void)label::load_drive_objects(d); }, "tracklet_labels.xml");
     }
     SECTION("tracklets: a pose without tz") {
         write_text(drive / "tracklet_labels.xml",
@@ -305,21 +306,21 @@ TEST_CASE("malformed raw files give DataError naming the file") {
                    "<l>1</l><first_frame>0</first_frame><poses><count>1</count><item><tx>1</tx><ty>1</ty><rx>0</rx>"
                    "<ry>0</ry><rz>0</rz><state>1</state><occlusion>0</occlusion><truncation>0</truncation></item>"
                    "</poses></item></tracklets></boost_serialization>");
-        require_data_error_naming([&] { (void)kitti::load_drive_objects(d); }, "tracklet_labels.xml");
+        require_data_error_naming([&] { (void)label::load_drive_objects(d); }, "tracklet_labels.xml");
     }
     SECTION("tracklets: an unknown class") {
         write_text(drive / "tracklet_labels.xml",
                    "<boost_serialization><tracklets><count>1</count><item><objectType>Spaceship</objectType><h>1</h>"
                    "<w>1</w><l>1</l><first_frame>0</first_frame><poses><count>0</count></poses></item></tracklets>"
                    "</boost_serialization>");
-        require_data_error_naming([&] { (void)kitti::load_drive_objects(d); }, "tracklet_labels.xml");
+        require_data_error_naming([&] { (void)label::load_drive_objects(d); }, "tracklet_labels.xml");
     }
     SECTION("tracklets: a track past the last frame") {
         // The shared file's tracks reach frame 107; this drive has 3 frames.
-        require_data_error_naming([&] { (void)kitti::load_drive_objects(d); }, "tracklet_labels.xml");
+        require_data_error_naming([&] { (void)label::load_drive_objects(d); }, "tracklet_labels.xml");
     }
     SECTION("missing tracklet file") {
         fs::remove(drive / "tracklet_labels.xml");
-        require_data_error_naming([&] { (void)kitti::load_drive_objects(d); }, "tracklet_labels.xml");
+        require_data_error_naming([&] { (void)label::load_drive_objects(d); }, "tracklet_labels.xml");
     }
 }

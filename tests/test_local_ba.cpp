@@ -7,6 +7,7 @@
 // let Catch define CHECK (docs/local_ba.md).
 #include <mlpslam/ceres/local_ba.hpp>
 #include <mlpslam/pose/se3.hpp>
+#include <mlpslam/statistics.hpp>
 #undef CHECK
 
 #include <catch2/catch.hpp>
@@ -59,8 +60,7 @@ double median_near_point_error_m(const BundleScene& scene, const std::vector<Eig
         if ((scene.true_poses.back() * scene.true_points[p]).z() < 15.0 && (only == nullptr || (*only)[p] != 0))
             e.push_back((estimate[p] - scene.true_points[p]).norm());
     REQUIRE(e.size() >= 20);
-    std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2), e.end());
-    return e[e.size() / 2];
+    return upper_median_in_place(std::span<double>(e));
 }
 
 }  // namespace

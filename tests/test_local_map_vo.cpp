@@ -5,14 +5,15 @@
 
 #include "shared_data.hpp"
 
-#include <mlpslam/kitti/run.hpp>
-#include <mlpslam/kitti/sequence.hpp>
+#include <mlpslam/eval/trajectory.hpp>
 #include <mlpslam/kitti/sim_writer.hpp>
-#include <mlpslam/opencv/local_map_vo.hpp>
-#include <mlpslam/pipeline.hpp>
+#include <mlpslam/opencv/image.hpp>
+#include <mlpslam/pipeline/filter_pipeline.hpp>
 #include <mlpslam/pose.hpp>
 #include <mlpslam/sim/sequence.hpp>
-#include <mlpslam/trajectory.hpp>
+#include <mlpslam/vo/local_map_vo.hpp>
+#include <mlpslam/vo/run.hpp>
+#include <mlpslam/vo/sequence.hpp>
 
 #include <filesystem>
 #include <string>
@@ -24,9 +25,9 @@ using namespace mlpslam::test;
 
 namespace {
 
-kitti::StereoSequence drive_frames(std::size_t first, std::size_t count) {
+vo::StereoSequence drive_frames(std::size_t first, std::size_t count) {
     require_drive();
-    kitti::StereoSequence s = kitti::raw_sequence(kDateDir, kDrive, true);
+    vo::StereoSequence s = vo::raw_sequence(kDateDir, kDrive, true);
     s.restrict_frames(first, count);
     return s;
 }
@@ -35,17 +36,17 @@ auto make_vo(const StereoCamera& camera, FilterMode mode) {
     PipelineConfig pc;
     pc.mode = mode;
     FilterPipeline pipeline(pc, NoClassifier{}, RobustPoseSolver(RobustPoseSolverConfig{}));
-    return opencv::LocalMapVo(camera, opencv::LocalMapVoConfig{}, std::move(pipeline));
+    return vo::LocalMapVo(camera, vo::LocalMapVoConfig{}, std::move(pipeline));
 }
 
 /// Runs the VO over `s`, checking on every frame that no refused keypoint holds a map point and,
 /// with `refused_box`, that no keypoint inside such a box of its frame does (the mode's rule).
 template <class Vo, class RefusedBox>
-kitti::SequenceRun run_checked(const kitti::StereoSequence& s, Vo& vo, RefusedBox refused_box) {
+vo::SequenceRun run_checked(const vo::StereoSequence& s, Vo& vo, RefusedBox refused_box) {
     std::size_t violations = 0, in_box_keypoints = 0;
-    kitti::RunOptions options;
+    vo::RunOptions options;
     options.score_labels = false;
-    options.on_frame = [&](std::size_t t, const kitti::StereoImages&, const FrameData&) {
+    options.on_frame = [&](std::size_t t, const opencv::StereoImages&, const FrameData&) {
         const MapFrame& f = vo.map_frame();
         for (std::size_t k = 0; k < f.keypoints.size(); ++k) {
             if (f.excluded[k] != 0 && f.map_points[k] != kNoMapId) ++violations;
@@ -56,7 +57,7 @@ kitti::SequenceRun run_checked(const kitti::StereoSequence& s, Vo& vo, RefusedBo
                 }
         }
     };
-    kitti::SequenceRun run = kitti::run_sequence(s, vo, options);
+    vo::SequenceRun run = vo::run_sequence(s, vo, options);
     CHECK(violations == 0);
     // Every keyframe's map points sit on admitted keypoints.
     for (const KeyFrame& kf : vo.map().keyframes())
@@ -69,9 +70,9 @@ kitti::SequenceRun run_checked(const kitti::StereoSequence& s, Vo& vo, RefusedBo
 }  // namespace
 
 TEST_CASE("LocalMapVo tracks the first frames of the shared drive against its map", "[localmap][real]") {
-    const kitti::StereoSequence s = drive_frames(0, 10);
+    const vo::StereoSequence s = drive_frames(0, 10);
     auto vo = make_vo(s.camera, FilterMode::BoxDrop);
-    const kitti::SequenceRun run = run_checked(s, vo, [&](std::size_t t, std::size_t b) {
+    const vo::SequenceRun run = run_checked(s, vo, [&](std::size_t t, std::size_t b) {
         return is_potentially_dynamic(s.boxes[t][b].object_class);
     });
     REQUIRE(run.frames.size() == 10);
@@ -92,13 +93,13 @@ TEST_CASE("LocalMapVo tracks the first frames of the shared drive against its ma
 }
 
 TEST_CASE("LocalMapVo gives the same trajectory twice", "[localmap][real]") {
-    const kitti::StereoSequence s = drive_frames(20, 6);
+    const vo::StereoSequence s = drive_frames(20, 6);
     std::vector<std::vector<RigidMotion>> poses;
     for (int k = 0; k < 2; ++k) {
         auto vo = make_vo(s.camera, FilterMode::None);
-        kitti::RunOptions options;
+        vo::RunOptions options;
         options.score_labels = false;
-        poses.push_back(kitti::run_sequence(s, vo, options).poses);
+        poses.push_back(vo::run_sequence(s, vo, options).poses);
     }
     REQUIRE(poses[0].size() == poses[1].size());
     for (std::size_t t = 0; t < poses[0].size(); ++t) {
@@ -115,10 +116,10 @@ TEST_CASE("LocalMapVo on a simulated junction: tracks, movers never become map p
     config.scenario = sim::Scenario::Junction, config.seed = 1, config.frames = 10;
     sim::StereoSimulator simulator(config);
     (void)kitti::write_simulated_sequence(simulator, root, "00");
-    const kitti::StereoSequence s = kitti::odometry_sequence(root, "00");
+    const vo::StereoSequence s = vo::odometry_sequence(root, "00");
     REQUIRE(s.has_boxes());
     auto vo = make_vo(s.camera, FilterMode::Oracle);
-    const kitti::SequenceRun run =
+    const vo::SequenceRun run =
         run_checked(s, vo, [&](std::size_t t, std::size_t b) { return s.box_is_moving[t][b] != 0; });
     CHECK(run.failures.empty());
     std::size_t map_tracked = 0;

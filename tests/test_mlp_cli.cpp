@@ -5,8 +5,8 @@
 #include "cli_support.hpp"
 
 #include <catch2/catch.hpp>
-#include <mlpslam/dataset.hpp>
-#include <mlpslam/mlp_io.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
+#include <mlpslam/mlp/io.hpp>
 #include <nlohmann/json.hpp>
 
 #include "mlpslam/cli.hpp"

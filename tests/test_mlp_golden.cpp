@@ -1,8 +1,8 @@
 // C++ inference equals PyTorch's on the committed golden files (scripts/export_torch.py golden tests/data).
 
 #include <catch2/catch.hpp>
-#include <mlpslam/mlp.hpp>
-#include <mlpslam/mlp_io.hpp>
+#include <mlpslam/mlp/classifier.hpp>
+#include <mlpslam/mlp/io.hpp>
 
 #include <cmath>
 #include <fstream>

@@ -3,8 +3,8 @@
 #include "mlp_test_support.hpp"
 
 #include <catch2/catch.hpp>
-#include <mlpslam/mlp.hpp>
-#include <mlpslam/mlp_io.hpp>
+#include <mlpslam/mlp/classifier.hpp>
+#include <mlpslam/mlp/io.hpp>
 
 #include <filesystem>
 #include <fstream>

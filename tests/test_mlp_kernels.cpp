@@ -4,7 +4,7 @@
 
 #include <catch2/catch.hpp>
 #include <mlpslam/concepts.hpp>
-#include <mlpslam/mlp.hpp>
+#include <mlpslam/mlp/classifier.hpp>
 
 #include <cmath>
 #include <cstdint>

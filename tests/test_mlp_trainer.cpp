@@ -3,10 +3,10 @@
 #include "mlp_test_support.hpp"
 
 #include <catch2/catch.hpp>
-#include <mlpslam/metrics.hpp>
-#include <mlpslam/mlp.hpp>
-#include <mlpslam/mlp_io.hpp>
-#include <mlpslam/trainer.hpp>
+#include <mlpslam/classify/metrics.hpp>
+#include <mlpslam/mlp/classifier.hpp>
+#include <mlpslam/mlp/io.hpp>
+#include <mlpslam/mlp/trainer.hpp>
 
 #include <chrono>
 #include <cstdio>

@@ -10,9 +10,9 @@
 
 #include <mlpslam/baselines.hpp>
 #include <mlpslam/concepts.hpp>
-#include <mlpslam/mlp_batch.hpp>
-#include <mlpslam/trainer.hpp>
-#include <mlpslam/pipeline.hpp>
+#include <mlpslam/mlp/batch.hpp>
+#include <mlpslam/mlp/trainer.hpp>
+#include <mlpslam/pipeline/filter_pipeline.hpp>
 #include <mlpslam/pose.hpp>
 #include <mlpslam/random.hpp>
 
@@ -295,15 +295,63 @@ TEST_CASE("FilterPipeline allocates nothing per frame after warm-up", "[pipeline
     CHECK(count.count() == 0);
 }
 
-TEST_CASE("Filter modes parse and print by their command-line names", "[pipeline]") {
-    for (auto name : kFilterModeNames) {
-        const auto m = parse_filter_mode(name);
+TEST_CASE("Filter modes parse and print by their command-line names, one table", "[pipeline]") {
+    for (const FilterModeInfo& info : kFilterModes) {
+        const auto m = parse_filter_mode(info.name);
         REQUIRE(m);
-        CHECK(to_string(*m) == name);
+        CHECK(*m == info.mode);
+        CHECK(to_string(*m) == info.name);
+        CHECK(filter_mode_names().find(info.name) != std::string::npos);
     }
     CHECK_FALSE(parse_filter_mode("dynaslam"));
     CHECK(uses_classifier(FilterMode::Full));
     CHECK_FALSE(uses_boxes(FilterMode::ClassifierOnly));
+    // the rule modes: the full stage order, a classifier that is not the MLP, a rule to fit
+    for (const FilterMode m : {FilterMode::Epipolar, FilterMode::PointSlot, FilterMode::Cfp}) {
+        CHECK(stage_order(m) == FilterMode::Full);
+        CHECK(uses_classifier(m));
+        CHECK(uses_boxes(m));
+        CHECK_FALSE(uses_mlp(m));
+        REQUIRE(rule_of(m));
+        CHECK(to_string(*rule_of(m)) == to_string(m));
+    }
+    for (const FilterMode m : {FilterMode::None, FilterMode::Oracle, FilterMode::BoxDrop, FilterMode::Boxes,
+                               FilterMode::ClassifierOnly, FilterMode::Full}) {
+        CHECK(stage_order(m) == m);
+        CHECK_FALSE(rule_of(m));
+    }
+    CHECK(uses_mlp(FilterMode::Full));
+    CHECK(uses_mlp(FilterMode::ClassifierOnly));
+}
+
+TEST_CASE("FilterPipeline says which unjudged keypoints it refuses, as its own labels do", "[pipeline]") {
+    std::vector<ObjectBox> boxes{ObjectBox{ObjectClass::Car, 1, 1.0f, BoundingBox{0, 0, 10, 10}},
+                                 ObjectBox{ObjectClass::Misc, 2, 1.0f, BoundingBox{20, 0, 30, 10}},
+                                 ObjectBox{ObjectClass::Car, 3, 1.0f, BoundingBox{40, 0, 50, 10}}};
+    const std::vector<std::uint8_t> moving{0, 0, 1};
+    auto refused = [&](FilterMode mode, float u) {
+        PipelineConfig c;
+        c.mode = mode;
+        const FilterPipeline p(c, PointSlotLike(error_scaling(FeatureScaling::Raw), 4.0), RobustPoseSolver{});
+        return p.refuses_unjudged(u, 5.0f, boxes, moving);
+    };
+    for (const FilterMode m : {FilterMode::None, FilterMode::ClassifierOnly}) {
+        CHECK_FALSE(refused(m, 5.0f));
+        CHECK_FALSE(refused(m, 45.0f));
+    }
+    for (const FilterMode m : {FilterMode::BoxDrop, FilterMode::Boxes, FilterMode::Full, FilterMode::Cfp}) {
+        CHECK(refused(m, 5.0f));         // a parked car's box: dropped or judged, never a map point unjudged
+        CHECK_FALSE(refused(m, 25.0f));  // a box of a class that is not potentially dynamic
+        CHECK(refused(m, 45.0f));
+        CHECK_FALSE(refused(m, 60.0f));  // outside every box
+    }
+    CHECK_FALSE(refused(FilterMode::Oracle, 5.0f));  // the oracle refuses only truly moving objects
+    CHECK(refused(FilterMode::Oracle, 45.0f));
+    CHECK(FilterPipeline<PointSlotLike, RobustPoseSolver>::refuses(PointLabel::Dynamic));
+    CHECK(FilterPipeline<PointSlotLike, RobustPoseSolver>::refuses(PointLabel::Candidate));
+    CHECK_FALSE(FilterPipeline<PointSlotLike, RobustPoseSolver>::refuses(PointLabel::Static));
+    CHECK_FALSE(FilterPipeline<PointSlotLike, RobustPoseSolver>::refuses(PointLabel::Background));
+    CHECK_FALSE(FilterPipeline<PointSlotLike, RobustPoseSolver>::refuses(PointLabel::Outside));
 }
 
 TEST_CASE("FilterPipeline with the bundled solver recovers the ego motion among movers", "[pipeline][pose]") {

@@ -7,14 +7,14 @@
 
 #include <catch2/catch.hpp>
 #include <mlpslam/baselines.hpp>
-#include <mlpslam/classifier.hpp>
-#include <mlpslam/classifier_inputs.hpp>
-#include <mlpslam/depth_filter.hpp>
+#include <mlpslam/classify/concepts.hpp>
+#include <mlpslam/classify/inputs.hpp>
 #include <mlpslam/eval/dataset_batch.hpp>
-#include <mlpslam/mlp_batch.hpp>
-#include <mlpslam/point_batch.hpp>
+#include <mlpslam/mlp/batch.hpp>
+#include <mlpslam/mlp/trainer.hpp>
 #include <mlpslam/random.hpp>
-#include <mlpslam/trainer.hpp>
+#include <mlpslam/stages/depth_filter.hpp>
+#include <mlpslam/stages/point_batch.hpp>
 
 #include <cmath>
 #include <string>

@@ -498,3 +498,78 @@ TEST_CASE("interpolate_pose and resample_poses: geodesic between samples, refusa
     const std::vector<double> nan_query{std::numeric_limits<double>::quiet_NaN()};
     CHECK_THROWS_AS(resample_poses(times, poses, nan_query), InvalidArgument);
 }
+
+TEST_CASE("translation_sigma_m is the spread of the translation under 1 px noise, and large when only far points are seen",
+          "[pose]") {
+    // One geometry, many noise draws on the current observations (what the residual models), at
+    // octave 0 (information 1 / px^2): the reported sigma of the weakest translation direction
+    // must match the empirical spread of the left-perturbation twist's translation part.
+    auto measure = [](double min_depth_m, double max_depth_m, double& reported, double& empirical) {
+        Rng rng(77);
+        const PoseScene clean =
+            make_pose_scene(rng, {.points = 300, .min_depth_m = min_depth_m, .max_depth_m = max_depth_m, .max_octave = 0});
+        const std::vector<std::uint8_t> use(clean.points.size(), 1);
+        PoseOptimizerConfig unbounded;
+        unbounded.max_translation_sigma_m = std::numeric_limits<double>::infinity();
+        PoseOptimizer optimizer(unbounded);
+        std::vector<Eigen::Vector3d> rho;
+        std::vector<double> sigmas;
+        for (int trial = 0; trial < 300; ++trial) {
+            std::vector<Correspondence> noisy = clean.points;
+            for (Correspondence& c : noisy) {
+                c.u2 += static_cast<float>(rng.normal());
+                c.v2 += static_cast<float>(rng.normal());
+                if (c.has_right_u2()) c.right_u2 += static_cast<float>(rng.normal());
+            }
+            const PoseEstimate e = optimizer.solve(clean.camera, noisy, use, clean.truth);
+            REQUIRE(e.ok);
+            REQUIRE(std::isfinite(e.translation_sigma_m));
+            sigmas.push_back(e.translation_sigma_m);
+            rho.push_back(se3_log(e.motion * clean.truth.inverse()).head<3>());
+        }
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        for (const auto& r : rho) mean += r;
+        mean /= static_cast<double>(rho.size());
+        Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+        for (const auto& r : rho) cov += (r - mean) * (r - mean).transpose();
+        cov /= static_cast<double>(rho.size() - 1);
+        empirical = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvalues()(2));
+        reported = median_in_place(std::span<double>(sigmas));
+    };
+    double near_reported = 0, near_empirical = 0, far_reported = 0, far_empirical = 0;
+    measure(2.0, 30.0, near_reported, near_empirical);
+    measure(150.0, 300.0, far_reported, far_empirical);
+    INFO("near: reported " << near_reported << " m, empirical " << near_empirical << " m; far: reported " << far_reported
+                           << " m, empirical " << far_empirical << " m");
+    CHECK(near_reported / near_empirical > 0.75);
+    CHECK(near_reported / near_empirical < 1.33);
+    CHECK(far_reported / far_empirical > 0.75);
+    CHECK(far_reported / far_empirical < 1.33);
+    CHECK(near_reported < 0.01);               // a street of near points pins the translation to millimetres
+    CHECK(far_reported > 20.0 * near_reported);  // points 150-300 m away barely constrain it
+}
+
+TEST_CASE("a scene that cannot constrain the translation is a reported failure, not a pose", "[pose]") {
+    Rng rng(78);
+    const PoseScene far = make_pose_scene(rng, {.points = 300, .min_depth_m = 150.0, .max_depth_m = 300.0, .noise_px = 0.5});
+    const PoseScene near = make_pose_scene(rng, {.points = 300, .min_depth_m = 2.0, .max_depth_m = 30.0, .noise_px = 0.5});
+    const std::vector<std::uint8_t> use(300, 1);
+    PoseOptimizer optimizer;  // the default bound
+    const PoseEstimate bad = optimizer.solve(far.camera, far.points, use, far.truth);
+    INFO("far: " << bad.failure_text() << ", sigma " << bad.translation_sigma_m);
+    CHECK_FALSE(bad.ok);
+    CHECK(bad.failure == PoseFailure::TranslationUnobservable);
+    CHECK(bad.failure_text() == "translation not observable");
+    CHECK(bad.translation_sigma_m > optimizer.config().max_translation_sigma_m);  // the number is reported
+    CHECK(same_bits(bad.motion, far.truth));                                      // the initial motion, unchanged
+    const PoseEstimate good = optimizer.solve(near.camera, near.points, use, near.truth);
+    REQUIRE(good.ok);
+    CHECK(good.translation_sigma_m < optimizer.config().max_translation_sigma_m);
+    // the robust solver (RANSAC after the prior) cannot invent the missing constraint either
+    RobustPoseSolver robust;
+    const PoseEstimate r = robust.solve(far.camera, far.points, use, RigidMotion::identity());
+    CHECK_FALSE(r.ok);
+    PoseOptimizerConfig bad_config;
+    bad_config.max_translation_sigma_m = 0.0;
+    CHECK_THROWS_AS(PoseOptimizer(bad_config), InvalidArgument);
+}

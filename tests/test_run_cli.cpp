@@ -9,11 +9,11 @@
 
 #include "shared_data.hpp"
 
+#include <mlpslam/classify/normalization.hpp>
+#include <mlpslam/io/trajectory_files.hpp>
 #include <mlpslam/kitti/raw.hpp>
-#include <mlpslam/mlp_io.hpp>
-#include <mlpslam/normalization.hpp>
-#include <mlpslam/trainer.hpp>
-#include <mlpslam/trajectory.hpp>
+#include <mlpslam/mlp/io.hpp>
+#include <mlpslam/mlp/trainer.hpp>
 #include <nlohmann/json.hpp>
 
 #include "mlpslam/cli.hpp"
@@ -66,6 +66,10 @@ TEST_CASE("mlpslam run tracks the shared drive in every mode", "[run][cli][real]
         CHECK(j["mean_fine_inliers"].get<double>() > 100.0);
         CHECK(j.contains("live_labels"));
         CHECK(j["ms"]["total"]["median"].get<double>() > 0.0);
+        CHECK(j["peak_rss_mb"].get<double>() > 10.0);  // the process's peak resident memory, read from /proc
+        CHECK(j["translation_unobservable_frames"] == 0);  // a street of near parked cars pins the translation
+        CHECK(j["translation_sigma_m"]["frames"] == 5);
+        CHECK(j["translation_sigma_m"]["max"].get<double>() < 0.02);
         const auto poses = read_kitti_poses(traj);
         REQUIRE(poses.size() == 6);
         CHECK(poses[0].translation.norm() == 0.0);

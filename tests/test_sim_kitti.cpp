@@ -4,11 +4,12 @@
 
 #include <catch2/catch.hpp>
 
-#include <mlpslam/dataset.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
 #include <mlpslam/kitti/odometry.hpp>
-#include <mlpslam/kitti/sim_labeller.hpp>
 #include <mlpslam/kitti/sim_writer.hpp>
 #include <mlpslam/kitti/tracking_labels.hpp>
+#include <mlpslam/label/sim_labeller.hpp>
+#include <mlpslam/opencv/image.hpp>
 #include <mlpslam/sim/sequence.hpp>
 
 #include <nlohmann/json.hpp>
@@ -73,12 +74,12 @@ TEST_CASE("a written simulated tree loads through the odometry loader and the tr
         simulator.render(t, f);
         CHECK((seq.poses[t].translation - f.pose.translation).norm() < 1e-9);
         CHECK((seq.poses[t].rotation - f.pose.rotation).norm() < 1e-9);
-        const kitti::StereoImages images = seq.load_images(t);
+        const opencv::StereoImages images = opencv::read_stereo_pair(seq.image_files(t));
         CHECK(std::equal(f.left.begin(), f.left.end(), images.left.ptr<std::uint8_t>(0)));
         CHECK(std::equal(f.right.begin(), f.right.end(), images.right.ptr<std::uint8_t>(0)));
         char name[32];
         std::snprintf(name, sizeof name, "%06zu.png", t);
-        const cv::Mat ids = kitti::read_object_id_image(seq.sequence_dir / "object_id" / name);
+        const cv::Mat ids = label::read_object_id_image(seq.sequence_dir / "object_id" / name);
         CHECK(std::equal(f.object_id.begin(), f.object_id.end(), ids.ptr<std::uint16_t>(0)));
         const auto of_frame = labels.of_frame(static_cast<int>(t));
         REQUIRE(of_frame.size() == f.objects.size());
@@ -157,12 +158,12 @@ TEST_CASE("exact simulated labels agree with the 3-D-box rule", "[sim]") {
     (void)kitti::write_simulated_sequence(simulator, root, "00");
     const kitti::OdometrySequence seq = kitti::load_odometry_sequence(root, "00");
     const kitti::TrackingLabels labels = kitti::read_tracking_labels(seq.sequence_dir / "labels.txt");
-    kitti::LabelBuildConfig lc;
+    label::LabelBuildConfig lc;
     lc.frontend.features = 3000;
-    const kitti::LabelledDrive result = kitti::build_simulated_labelled_dataset(seq, labels, lc);
+    const label::LabelledDrive result = label::build_simulated_labelled_dataset(seq, labels, lc);
     const auto& ds = result.dataset;
-    REQUIRE(ds.extra_columns.size() == kitti::kLabelExtraColumns.size());
-    const auto objects = kitti::simulated_objects(labels, seq);
+    REQUIRE(ds.extra_columns.size() == label::kLabelExtraColumns.size());
+    const auto objects = label::simulated_objects(labels, seq);
     const auto amb = ds.extra_numbers("ambiguous");
     const auto track = ds.extra_numbers("track");
     const auto motion = ds.extra_numbers("motion_px");
@@ -178,11 +179,11 @@ TEST_CASE("exact simulated labels agree with the 3-D-box rule", "[sim]") {
         if (amb[i] != 0) continue;
         const auto t0 = static_cast<std::size_t>(r.id1), t = static_cast<std::size_t>(r.id2);
         const RigidMotion rel = seq.relative_motion(t0, t);
-        const auto current = kitti::pair_objects(objects.by_frame[t0], objects.by_frame[t], rel);
+        const auto current = label::pair_objects(objects.by_frame[t0], objects.by_frame[t], rel);
         Correspondence c;
         c.u1 = r.u1, c.v1 = r.v1, c.depth1_m = r.z1, c.u2 = r.u2, c.v2 = r.v2;
-        const kitti::GeometricLabel g = kitti::label_correspondence(seq.camera, rel, objects.by_frame[t0], current, c, lc.margin);
-        if (g.outcome != kitti::LabelOutcome::Labelled || g.ambiguous) continue;
+        const label::GeometricLabel g = label::label_correspondence(seq.camera, rel, objects.by_frame[t0], current, c, lc.margin);
+        if (g.outcome != label::LabelOutcome::Labelled || g.ambiguous) continue;
         ++compared;
         const bool same = g.label == r.label && (r.label == kStaticClass || g.track_id == track[i]);
         agree += same;

@@ -5,13 +5,15 @@
 
 #include "shared_data.hpp"
 
+#include <mlpslam/eval/trajectory.hpp>
 #include <mlpslam/kitti/raw.hpp>
 #include <mlpslam/opencv/stereo_orb_frontend.hpp>
 #include <mlpslam/random.hpp>
-#include <mlpslam/trajectory.hpp>
+#include <mlpslam/statistics.hpp>
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -63,8 +65,7 @@ mlpslam::StereoCamera synthetic_camera(int width, int height) {
 
 double median(std::vector<double> v) {
     REQUIRE_FALSE(v.empty());
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-    return v[v.size() / 2];
+    return mlpslam::upper_median_in_place(std::span<double>(v));
 }
 
 }  // namespace
@@ -378,4 +379,31 @@ TEST_CASE("Hamming kernels agree with cv::norm", "[frontend]") {
         CHECK(mlpslam::opencv::detail::hamming256(a.ptr(0), b.ptr(j)) == reference);
     }
     CHECK(fast[11] == 0);
+}
+
+TEST_CASE("parallel stereo extraction gives the frame sequential extraction gives, bit for bit", "[frontend][kitti]") {
+    const auto drive = mlpslam::test::kDateDir / mlpslam::test::kDrive;
+    const mlpslam::StereoCamera cam = mlpslam::kitti::read_raw_calibration(mlpslam::test::kDateDir).camera;
+    mlpslam::opencv::OrbFrontendConfig one_thread;
+    one_thread.parallel_extraction = false;
+    StereoOrbFrontend parallel(cam), sequential(cam, one_thread);
+    REQUIRE(parallel.config().parallel_extraction);
+    for (const char* name : {"0000000000.png", "0000000001.png"}) {
+        const auto left_path = drive / "image_00" / "data" / name, right_path = drive / "image_01" / "data" / name;
+        if (!std::filesystem::exists(left_path)) FAIL("missing shared data file " << left_path.string());
+        const cv::Mat left = cv::imread(left_path.string(), cv::IMREAD_GRAYSCALE);
+        const cv::Mat right = cv::imread(right_path.string(), cv::IMREAD_GRAYSCALE);
+        const StereoFrame a = parallel.process(left, right);
+        const StereoFrame b = sequential.process(left, right);
+        REQUIRE(a.size() == b.size());
+        REQUIRE(a.size() > 1000);
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            REQUIRE(a.keypoints[i].pt == b.keypoints[i].pt);
+            REQUIRE(a.keypoints[i].octave == b.keypoints[i].octave);
+            REQUIRE(a.keypoints[i].angle == b.keypoints[i].angle);
+            REQUIRE(std::memcmp(&a.right_u[i], &b.right_u[i], sizeof(float)) == 0);  // NaN too
+            REQUIRE(a.depth_m[i] == b.depth_m[i]);
+        }
+        CHECK(cv::norm(a.descriptors, b.descriptors, cv::NORM_HAMMING) == 0);
+    }
 }

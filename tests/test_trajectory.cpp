@@ -5,7 +5,8 @@
 
 #include "mlpslam/cli.hpp"
 
-#include <mlpslam/trajectory.hpp>
+#include <mlpslam/eval/trajectory.hpp>
+#include <mlpslam/io/trajectory_files.hpp>
 
 #include <filesystem>
 #include <fstream>

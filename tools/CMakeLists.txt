@@ -35,6 +35,10 @@ if(MLPSLAM_HAVE_LIBSVM)
   target_compile_definitions(mlpslam_cli PUBLIC MLPSLAM_HAVE_LIBSVM=1)
 endif()
 
+# The third-party headers every command includes, compiled once for the command library.
+target_precompile_headers(mlpslam_cli PRIVATE <Eigen/Core> <Eigen/Geometry> <opencv2/core.hpp> <nlohmann/json.hpp>
+                                              <CLI/CLI.hpp> <filesystem> <string> <vector>)
+
 add_executable(mlpslam_cli_main mlpslam/main.cpp)
 set_target_properties(mlpslam_cli_main PROPERTIES OUTPUT_NAME mlpslam RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(mlpslam_cli_main PRIVATE mlpslam_cli)

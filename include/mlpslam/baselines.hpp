@@ -6,10 +6,11 @@
 /// plus PointSLOT's per-object vote) (error_threshold.hpp); 1-D DBSCAN (dbscan.hpp); and CfpLike
 /// (DBSCAN on a box's depths to drop background, then e_Re and e_D thresholds) (cfp_like.hpp,
 /// its joint threshold fit in cfp_thresholds.hpp).
-/// Each is a FittableClassifier of PointBatches (classifier.hpp). docs/baselines.md.
+/// Each is a FittableClassifier of PointBatches (classify/concepts.hpp). docs/baselines.md.
 
 #include <mlpslam/baselines/cfp_like.hpp>
 #include <mlpslam/baselines/cfp_thresholds.hpp>
 #include <mlpslam/baselines/dbscan.hpp>
 #include <mlpslam/baselines/error_threshold.hpp>
+#include <mlpslam/baselines/rules.hpp>
 #include <mlpslam/baselines/threshold_sweep.hpp>

@@ -14,6 +14,7 @@
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string_view>
 #include <vector>
@@ -51,13 +52,17 @@ enum class PoseFailure : std::uint8_t {
     NonFinite,       ///< the result or its cost is not finite
     Implausible,     ///< the result moves or turns more than the solver's per-solve bounds
     NoConsensus,     ///< a RANSAC initialiser found no model with enough inliers
+    /// the points constrain the translation too weakly to trust it (PoseEstimate::
+    /// translation_sigma_m above the solver's bound: too few close points, say)
+    TranslationUnobservable,
 };
 
 /// Short lowercase text of a failure reason ("too few points", ...).
 [[nodiscard]] constexpr std::string_view to_string(PoseFailure f) noexcept {
-    constexpr std::array<std::string_view, 8> names{"none",           "invalid input",   "too few points",
+    constexpr std::array<std::string_view, 9> names{"none",           "invalid input",   "too few points",
                                                     "too few inliers", "singular system", "non-finite result",
-                                                    "implausible motion", "no RANSAC consensus"};
+                                                    "implausible motion", "no RANSAC consensus",
+                                                    "translation not observable"};
     return names[static_cast<std::size_t>(f)];
 }
 
@@ -81,6 +86,10 @@ struct PoseEstimate {
     double mean_chi2 = 0.0;      ///< mean chi2 of the inliers
     PoseFailure failure = PoseFailure::None;  ///< why !ok; None when ok
     PoseStart start = PoseStart::Prior;       ///< what the returned pose was refined from
+    /// 1-sigma of the translation along its weakest direction, metres, from the inverse of the
+    /// final normal equations (the pose covariance at one pixel of noise at octave 0): how well
+    /// the points constrain where the camera went. NaN when the solver does not say.
+    double translation_sigma_m = std::numeric_limits<double>::quiet_NaN();
 
     /// Text of the failure ("none" when ok; "unspecified" for a solver that gave no reason).
     [[nodiscard]] constexpr std::string_view failure_text() const noexcept {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 
 namespace mlpslam {
 
@@ -45,6 +46,15 @@ struct GrayImageView {
         const float bottom = (1.0f - ax) * at(x0, y1) + ax * at(x1, y1);
         return (1.0f - ay) * top + ay * bottom;
     }
+};
+
+/// Where the two images of a stereo pair are, and the size they must have (0 x 0: any size,
+/// the two the same). Sequence loaders hand this out; opencv::read_stereo_pair reads it.
+struct StereoImageFiles {
+    std::filesystem::path left;
+    std::filesystem::path right;
+    int width_px = 0;
+    int height_px = 0;
 };
 
 }  // namespace mlpslam

@@ -12,3 +12,4 @@
 #include <mlpslam/pose/robust_solver.hpp>
 #include <mlpslam/pose/se3.hpp>
 #include <mlpslam/pose/solver.hpp>
+#include <mlpslam/pose/umeyama.hpp>

@@ -1,7 +1,8 @@
 #pragma once
 /// @file statistics.hpp
-/// Order statistics of a sample: median and quantiles (linear interpolation between order
-/// statistics, NumPy's default), in place and without allocation.
+/// Order statistics of a sample: the median, the upper median and quantiles (linear interpolation
+/// between order statistics, NumPy's default), in place and without allocation. The one place
+/// the library computes them.
 
 #include <algorithm>
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <iterator>
 #include <limits>
 #include <span>
+#include <vector>
 
 namespace mlpslam {
 
@@ -30,10 +32,34 @@ template <class T>
     return lower + frac * (upper - lower);
 }
 
-/// The median of `values` (reorders them); NaN when empty.
+/// The median of `values`: the middle value, or 0.5 (a + b) of the two middle ones a <= b for an
+/// even count (NumPy's median). Reorders `values`; NaN when empty.
 template <class T>
 [[nodiscard]] double median_in_place(std::span<T> values) noexcept {
-    return quantile_in_place(values, 0.5);
+    const std::size_t n = values.size();
+    if (n == 0) return std::numeric_limits<double>::quiet_NaN();
+    const auto mid = values.begin() + static_cast<std::ptrdiff_t>(n / 2);
+    std::nth_element(values.begin(), mid, values.end());
+    const double upper = static_cast<double>(*mid);
+    if (n % 2 == 1) return upper;
+    const double lower = static_cast<double>(*std::max_element(values.begin(), mid));
+    return 0.5 * (lower + upper);
+}
+
+/// The median of a copy of `values` (they stay as they are; the copy allocates); NaN when empty.
+template <class T>
+[[nodiscard]] double median_of(std::vector<T> values) {
+    return median_in_place(std::span<T>(values));
+}
+
+/// The upper median of `values`: element n / 2 in sorted order (the middle one, or the larger of
+/// the two middle ones). Reorders `values`; T{} when empty.
+template <class T>
+[[nodiscard]] T upper_median_in_place(std::span<T> values) noexcept {
+    if (values.empty()) return T{};
+    const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+    std::nth_element(values.begin(), mid, values.end());
+    return *mid;
 }
 
 }  // namespace mlpslam

@@ -13,8 +13,14 @@
 
 namespace mlpslam {
 
+/// True for a usable stereo depth: finite and positive (0, negative, NaN and infinity are not).
+/// The one depth test of the library.
+[[nodiscard]] constexpr bool is_valid_depth(float z_m) noexcept {
+    return z_m > 0.0f && z_m < std::numeric_limits<float>::infinity();
+}
+
 /// One feature matched between the previous frame t-1 and the current frame t.
-/// @note Design section 2: p = (u1, v1) with stereo depth z1 in t-1, q = (u2, v2) in t.
+/// @note The paper's notation (Eq. (3)-(5)): p = (u1, v1) with stereo depth z1 in t-1, q = (u2, v2) in t.
 struct Correspondence {
     float u1 = 0.0f;       ///< previous-frame pixel column
     float v1 = 0.0f;       ///< previous-frame pixel row
@@ -25,10 +31,8 @@ struct Correspondence {
     /// Column of the current point in the right image; NaN when it has no stereo match.
     float right_u2 = std::numeric_limits<float>::quiet_NaN();
 
-    /// True when depth1_m is a usable depth (finite and positive).
-    [[nodiscard]] constexpr bool has_depth1() const noexcept {
-        return depth1_m > 0.0f && depth1_m < std::numeric_limits<float>::infinity();
-    }
+    /// True when depth1_m is a usable depth (is_valid_depth).
+    [[nodiscard]] constexpr bool has_depth1() const noexcept { return is_valid_depth(depth1_m); }
     /// True when the current point has a right-image observation.
     [[nodiscard]] constexpr bool has_right_u2() const noexcept { return right_u2 == right_u2; }
 };

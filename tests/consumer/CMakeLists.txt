@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.23)
 project(mlpslam_consumer LANGUAGES CXX)
-find_package(mlpslam 0.1 REQUIRED OPTIONAL_COMPONENTS opencv libsvm ceres)
+find_package(mlpslam 0.2 REQUIRED OPTIONAL_COMPONENTS opencv libsvm ceres)
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE mlpslam::mlpslam)
 # The optional part, as a consumer would use it: only when the package found OpenCV.

@@ -1,7 +1,7 @@
 #include "mlpslam/cli.hpp"
 
-#include <mlpslam/atomic_file.hpp>
 #include <mlpslam/error.hpp>
+#include <mlpslam/io/atomic_file.hpp>
 #include <mlpslam/version.hpp>
 
 #include <algorithm>

@@ -5,16 +5,16 @@
 
 #include "mlpslam/cli.hpp"
 
-#include <mlpslam/atomic_file.hpp>
-#include <mlpslam/classifier_inputs.hpp>
+#include <mlpslam/classify/inputs.hpp>
+#include <mlpslam/classify/metrics.hpp>
+#include <mlpslam/classify/normalization.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/eval/methods.hpp>
 #include <mlpslam/eval/protocol.hpp>
-#include <mlpslam/metrics.hpp>
-#include <mlpslam/normalization.hpp>
-#include <mlpslam/trainer.hpp>
+#include <mlpslam/io/atomic_file.hpp>
+#include <mlpslam/mlp/trainer.hpp>
 #ifdef MLPSLAM_HAVE_LIBSVM
-#include <mlpslam/svm.hpp>
+#include <mlpslam/baselines/svm.hpp>
 #endif
 
 #include <filesystem>

@@ -2,7 +2,7 @@
 
 #include "mlpslam/cli.hpp"
 
-#include <mlpslam/dataset.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
 
 #include <map>
 #include <ostream>

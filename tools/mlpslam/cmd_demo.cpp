@@ -8,9 +8,9 @@
 #include "mlpslam/default_model.hpp"
 
 #include <mlpslam/error.hpp>
-#include <mlpslam/kitti/demo.hpp>
-#include <mlpslam/mlp_io.hpp>
+#include <mlpslam/mlp/io.hpp>
 #include <mlpslam/pipeline/modes.hpp>
+#include <mlpslam/vo/demo.hpp>
 #ifdef MLPSLAM_HAVE_CERES
 #include <mlpslam/ceres/local_ba.hpp>
 #endif
@@ -49,7 +49,7 @@ std::string percent(double v) {
 
 void demo(Context& context, const DemoOptions& o) {
     if (o.frames < 10 || o.frames > 10000) throw InvalidArgument("--frames must be in [10, 10000]");
-    kitti::DemoConfig config;
+    vo::DemoConfig config;
     for (auto& s : config.sequences) s.frames = o.frames;
     config.model = o.model.empty() ? default_model() : load_mlp(o.model);
     config.features = o.features;
@@ -67,9 +67,9 @@ void demo(Context& context, const DemoOptions& o) {
         progress->update(done);
     };
 #ifdef MLPSLAM_HAVE_CERES
-    const kitti::DemoResult r = kitti::run_demo<CeresLocalBundleAdjuster>(config);
+    const vo::DemoResult r = vo::run_demo<CeresLocalBundleAdjuster>(config);
 #else
-    const kitti::DemoResult r = kitti::run_demo(config);
+    const vo::DemoResult r = vo::run_demo(config);
 #endif
     if (progress) progress->finish();
     const std::string model_name = o.model.empty() ? std::string(kDefaultModelName) : o.model;
@@ -77,7 +77,7 @@ void demo(Context& context, const DemoOptions& o) {
     if (o.json) {
         nlohmann::json rows = nlohmann::json::array();
         for (const auto& row : r.rows) {
-            nlohmann::json j{{"sequence", row.sequence},          {"mode", row.mode},
+            nlohmann::json j{{"sequence", row.sequence},          {"mode", std::string(to_string(row.mode))},
                              {"frames", row.frames},              {"ate_rmse_m", row.ate_rmse_m},
                              {"rpe_trans_m", row.rpe_translation_m}, {"failures", row.failures},
                              {"mean_fine_inliers", row.mean_fine_inliers}, {"median_total_ms", row.median_total_ms}};
@@ -110,14 +110,13 @@ void demo(Context& context, const DemoOptions& o) {
     out << "|---|---|---|---|---|---|---|\n";
     for (const auto& row : r.rows) {
         std::ostringstream line;
-        line << std::fixed << "| " << row.sequence << " | " << row.mode << " | " << std::setprecision(3)
+        line << std::fixed << "| " << row.sequence << " | " << to_string(row.mode) << " | " << std::setprecision(3)
              << row.ate_rmse_m << " | " << std::setprecision(4) << row.rpe_translation_m << " | " << row.failures
              << " | ";
         if (row.score && row.score->in_box.total() > 0) line << percent(row.score->in_box.accuracy());
         else line << '-';
         line << " | ";
-        const auto mode = parse_filter_mode(row.mode);
-        if (row.score && row.score->candidates.total() > 0 && mode && uses_classifier(*mode))
+        if (row.score && row.score->candidates.total() > 0 && uses_classifier(row.mode))
             line << row.score->candidates.total() << ", " << percent(row.score->candidates.accuracy()) << ", "
                  << percent(row.score->candidates.f1());
         else line << '-';

@@ -4,8 +4,9 @@
 #include "mlpslam/cli.hpp"
 
 #include <mlpslam/error.hpp>
+#include <mlpslam/eval/trajectory.hpp>
+#include <mlpslam/io/trajectory_files.hpp>
 #include <mlpslam/limits.hpp>
-#include <mlpslam/trajectory.hpp>
 
 #include <cmath>
 #include <map>

@@ -6,9 +6,11 @@
 
 #include "mlpslam/cli.hpp"
 
-#include <mlpslam/kitti/labeller.hpp>
-#include <mlpslam/kitti/sim_labeller.hpp>
+#include <mlpslam/label/labeller.hpp>
+#include <mlpslam/label/sim_labeller.hpp>
+#include <mlpslam/label/tracklet_objects.hpp>
 #include <mlpslam/limits.hpp>
+#include <mlpslam/statistics.hpp>
 
 #include <iomanip>
 #include <memory>
@@ -26,13 +28,13 @@ struct LabelOptions {
     int gap = 1;
     int features = 3000;
     double moving_speed_mps = 2.0;
-    double sigma_disparity_px = kitti::LabelMarginConfig{}.sigma_disparity_px;
-    double sigma_count = kitti::LabelMarginConfig{}.sigma_count;
-    double min_margin_m = kitti::LabelMarginConfig{}.min_margin_m;
+    double sigma_disparity_px = label::LabelMarginConfig{}.sigma_disparity_px;
+    double sigma_count = label::LabelMarginConfig{}.sigma_count;
+    double min_margin_m = label::LabelMarginConfig{}.min_margin_m;
     bool json = false;
 };
 
-nlohmann::json summary_json(const kitti::LabelSummary& s, const LabelOptions& o) {
+nlohmann::json summary_json(const label::LabelSummary& s, const LabelOptions& o) {
     nlohmann::json objects = nlohmann::json::array();
     std::map<std::string, std::pair<std::size_t, std::size_t>> per_class;  // class -> (static, dynamic)
     for (const auto& [id, c] : s.objects) {
@@ -74,9 +76,9 @@ nlohmann::json summary_json(const kitti::LabelSummary& s, const LabelOptions& o)
             {"dynamic_observable", s.dynamic_observable},
             {"classes", classes},
             {"objects", objects},
-            {"median_extraction_ms", kitti::median_of(s.extraction_ms)},
-            {"median_stereo_ms", kitti::median_of(s.stereo_ms)},
-            {"median_temporal_ms", kitti::median_of(s.temporal_ms)}};
+            {"median_extraction_ms", median_of(s.extraction_ms)},
+            {"median_stereo_ms", median_of(s.stereo_ms)},
+            {"median_temporal_ms", median_of(s.temporal_ms)}};
 }
 
 void run_label(Context& context, const LabelOptions& o) {
@@ -86,30 +88,30 @@ void run_label(Context& context, const LabelOptions& o) {
         throw InvalidArgument("label: give either --kitti-raw DATE_DIR --drive DRIVE (a KITTI raw drive) or --kitti-odom ROOT "
                               "--seq NN (a simulated sequence)");
     check_output(o.out, "--out");
-    kitti::LabelBuildConfig config;
+    label::LabelBuildConfig config;
     config.gap = o.gap;
     config.frontend.features = o.features;
     config.margin.sigma_disparity_px = o.sigma_disparity_px;
     config.margin.sigma_count = o.sigma_count;
     config.margin.min_margin_m = o.min_margin_m;
     if (o.features < 1) throw InvalidArgument("--features must be >= 1");
-    kitti::LabelledDrive result;
+    label::LabelledDrive result;
     if (raw) {
         const kitti::RawDrive drive = kitti::load_raw_drive(o.kitti_raw, o.drive);
-        const kitti::DriveObjects objects = kitti::load_drive_objects(drive, o.moving_speed_mps);
+        const label::DriveObjects objects = label::load_drive_objects(drive, o.moving_speed_mps);
         Progress progress(context, "label " + drive.drive, drive.size());
-        result = kitti::build_labelled_dataset(drive, objects, config, [&](std::size_t done, std::size_t) { progress.update(done); });
+        result = label::build_labelled_dataset(drive, objects, config, [&](std::size_t done, std::size_t) { progress.update(done); });
         progress.finish();
     } else {
         const kitti::OdometrySequence seq = kitti::load_odometry_sequence(o.kitti_odom, o.seq);
         const kitti::TrackingLabels labels = kitti::read_tracking_labels(seq.sequence_dir / "labels.txt");
         Progress progress(context, "label " + seq.name, seq.size());
-        result = kitti::build_simulated_labelled_dataset(seq, labels, config,
+        result = label::build_simulated_labelled_dataset(seq, labels, config,
                                                          [&](std::size_t done, std::size_t) { progress.update(done); });
         progress.finish();
     }
     write_labelled_csv(o.out, result.dataset);
-    const kitti::LabelSummary& s = result.summary;
+    const label::LabelSummary& s = result.summary;
     if (o.json) {
         print_json(context, summary_json(s, o));
         return;
@@ -134,8 +136,8 @@ void run_label(Context& context, const LabelOptions& o) {
             << c.ambiguous << "  " << std::setw(10) << c.dynamic_motion_below_1px << "  " << std::setw(10)
             << c.static_object << "  " << std::setw(10) << c.background << '\n';
     }
-    out << "  frontend median ms: extraction " << std::setprecision(1) << kitti::median_of(s.extraction_ms) << ", stereo "
-        << kitti::median_of(s.stereo_ms) << ", temporal " << kitti::median_of(s.temporal_ms) << '\n';
+    out << "  frontend median ms: extraction " << std::setprecision(1) << median_of(s.extraction_ms) << ", stereo "
+        << median_of(s.stereo_ms) << ", temporal " << median_of(s.temporal_ms) << '\n';
 }
 
 const Register label_command{"label", [](CLI::App& app, Context& context) {

@@ -6,12 +6,12 @@
 
 #include "mlpslam/cli.hpp"
 
-#include <mlpslam/atomic_file.hpp>
-#include <mlpslam/dataset.hpp>
+#include <mlpslam/classify/metrics.hpp>
 #include <mlpslam/eval/dataset_batch.hpp>
-#include <mlpslam/metrics.hpp>
-#include <mlpslam/mlp_batch.hpp>
-#include <mlpslam/mlp_io.hpp>
+#include <mlpslam/io/atomic_file.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
+#include <mlpslam/mlp/batch.hpp>
+#include <mlpslam/mlp/io.hpp>
 
 #include <cstdio>
 #include <filesystem>

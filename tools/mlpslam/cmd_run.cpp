@@ -9,15 +9,18 @@
 
 #include <mlpslam/detection/stand_in.hpp>
 #include <mlpslam/error.hpp>
-#include <mlpslam/kitti/run.hpp>
-#include <mlpslam/kitti/sequence.hpp>
-#include <mlpslam/kitti/vo_run.hpp>
+#include <mlpslam/eval/trajectory.hpp>
+#include <mlpslam/io/trajectory_files.hpp>
 #include <mlpslam/opencv/draw.hpp>
-#include <mlpslam/trajectory.hpp>
+#include <mlpslam/opencv/image.hpp>
+#include <mlpslam/vo/run.hpp>
+#include <mlpslam/vo/sequence.hpp>
+#include <mlpslam/vo/vo_run.hpp>
 #ifdef MLPSLAM_HAVE_CERES
 #include <mlpslam/ceres/local_ba.hpp>
 #endif
 
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -69,8 +72,8 @@ nlohmann::json confusion_json(const ConfusionMatrix& c) {
             {"fp", c.false_positive},     {"tn", c.true_negative},      {"fn", c.false_negative}};
 }
 
-void report(Context& context, const RunCommandOptions& o, const kitti::StereoSequence& sequence,
-            const kitti::SequenceRun& run, const DetectorStandInStats& detector) {
+void report(Context& context, const RunCommandOptions& o, const vo::StereoSequence& sequence,
+            const vo::SequenceRun& run, const DetectorStandInStats& detector) {
     const auto times = run.module_times();
     std::optional<TrajectoryEvaluation> eval, eval_image_time;
     if (sequence.has_ground_truth() && run.poses.size() >= 2)
@@ -88,9 +91,13 @@ void report(Context& context, const RunCommandOptions& o, const kitti::StereoSeq
                          {"detector", detector_json(o, detector)}};
         for (const auto& f : run.failures) j["failures"].push_back({{"frame", f.frame}, {"reason", f.reason}});
         nlohmann::json ms;
-        for (std::size_t m = 0; m < kitti::kRunModuleCount; ++m)
-            ms[std::string(kitti::kRunModuleNames[m])] = {{"median", times[m].median_ms}, {"p90", times[m].p90_ms}};
+        for (std::size_t m = 0; m < vo::kRunModuleCount; ++m)
+            ms[std::string(vo::kRunModuleNames[m])] = {{"median", times[m].median_ms}, {"p90", times[m].p90_ms}};
         j["ms"] = ms;
+        j["peak_rss_mb"] = run.peak_rss_mb;
+        const vo::FrameSpread sigma = run.translation_sigma();
+        j["translation_sigma_m"] = {{"frames", sigma.frames}, {"median", sigma.median}, {"p90", sigma.p90}, {"max", sigma.max}};
+        j["translation_unobservable_frames"] = run.translation_unobservable_frames();
         if (run.local_map) {
             const auto ba = run.local_ba_per_keyframe();
             const auto& last = run.frames.back();
@@ -129,11 +136,14 @@ void report(Context& context, const RunCommandOptions& o, const kitti::StereoSeq
     out << "detector: " << detector_json(o, detector).dump() << '\n';
     out << "failed frames: " << run.failures.size();
     for (const auto& f : run.failures) out << "  [" << f.frame << ": " << f.reason << "]";
+    if (const std::size_t n = run.translation_unobservable_frames(); n > 0)
+        out << "\nframes whose translation the scene could not constrain (went on from the motion model): " << n;
     out << "\ndescriptor fallbacks: " << fallbacks << "  mean fine-pose inliers: " << mean_inliers << '\n';
     if (run.local_map)
         out << "local map: " << run.frames.back().keyframes << " keyframes, " << run.frames.back().map_points
             << " map points, " << run.map_failures.size() << " frames not tracked on the map, local BA "
             << (run.bundle_adjustment ? "on" : "off (no adjuster in this build)") << '\n';
+    if (run.peak_rss_mb > 0) out << "peak resident memory: " << std::lround(run.peak_rss_mb) << " MB\n";
     if (eval) {
         out << "ate_rmse_m: " << eval->ate_rmse_m << "  rpe_trans_m: " << eval->rpe.translation_rmse_m
             << "  rpe_rot_deg: " << eval->rpe.rotation_rmse_deg;
@@ -144,8 +154,8 @@ void report(Context& context, const RunCommandOptions& o, const kitti::StereoSeq
         out << "against the ground truth at the image times: ate_rmse_m: " << eval_image_time->ate_rmse_m
             << "  rpe_trans_m: " << eval_image_time->rpe.translation_rmse_m << '\n';
     out << "ms per frame (median / p90):\n";
-    for (std::size_t m = 0; m < kitti::kRunModuleCount; ++m)
-        out << "  " << kitti::kRunModuleNames[m] << ": " << times[m].median_ms << " / " << times[m].p90_ms << '\n';
+    for (std::size_t m = 0; m < vo::kRunModuleCount; ++m)
+        out << "  " << vo::kRunModuleNames[m] << ": " << times[m].median_ms << " / " << times[m].p90_ms << '\n';
     if (run.score) {
         auto line = [&](const char* name, const ConfusionMatrix& c) {
             out << "  " << name << ": " << c.total() << " points, accuracy " << 100.0 * c.accuracy() << " %, F1 "
@@ -165,40 +175,41 @@ void run_command(Context& context, const RunCommandOptions& o) {
     if (raw && o.drive.empty()) throw InvalidArgument("--kitti-raw needs --drive");
     if (!raw && o.seq.empty()) throw InvalidArgument("--kitti-odom needs --seq");
     if (raw && !o.boxes.empty()) throw InvalidArgument("--boxes is for --kitti-odom (a raw drive has its tracklets)");
-    kitti::VoRunConfig config;
-    config.mode = o.mode;
+    vo::VoRunConfig config;
+    const std::optional<FilterMode> mode = parse_filter_mode(o.mode);
+    if (!mode) throw InvalidArgument("unknown mode '" + o.mode + "' (" + filter_mode_names() + ")");
+    const std::optional<vo::TrackerKind> tracker = vo::parse_tracker_kind(o.tracker);
+    if (!tracker) throw InvalidArgument("unknown tracker '" + o.tracker + "' (map, frame)");
+    config.mode = *mode;
+    config.tracker = *tracker;
     config.model = o.model;
-    if (o.model.empty() && config.rule().empty()) {
+    if (o.model.empty() && uses_mlp(*mode)) {
         // no --model: the shipped default, embedded in the program
-        const auto mode = config.filter_mode();
-        if (mode && uses_classifier(*mode)) {
-            config.weights = default_model();
-            if (!uses_boxes(*mode) && config.weights->input_names().size() > kErrorFeatureCount)
-                throw InvalidArgument("mode '" + o.mode + "' runs without boxes, and the default model (" +
-                                      kDefaultModelName + ") reads box context: give --model, e.g. "
-                                      "data/models/mlp_kitti_0001_k1.txt");
-        }
+        config.weights = default_model();
+        if (!uses_boxes(*mode) && config.weights->input_names().size() > kErrorFeatureCount)
+            throw InvalidArgument("mode '" + o.mode + "' runs without boxes, and the default model (" +
+                                  kDefaultModelName + ") reads box context: give --model, e.g. "
+                                  "data/models/mlp_kitti_0001_k1.txt");
     }
     config.fit_on = o.fit_on;
     config.features = o.features;
     config.max_depth_m = o.max_depth_m;
     config.seed = o.seed;
     config.detector = o.detector_config;
-    config.tracker = o.tracker;
     config.validate();
     check_output(o.out, "--out");
     if (!o.figure_out.empty()) check_output(o.figure_out, "--figure-out");
-    kitti::StereoSequence sequence =
-        raw ? kitti::raw_sequence(o.kitti_raw, o.drive, true) : kitti::odometry_sequence(o.kitti_odom, o.seq, o.boxes);
+    vo::StereoSequence sequence =
+        raw ? vo::raw_sequence(o.kitti_raw, o.drive, true) : vo::odometry_sequence(o.kitti_odom, o.seq, o.boxes);
     if (o.first > 0 || o.frames > 0) sequence.restrict_frames(o.first, o.frames);
     if (!o.figure_out.empty() && (o.figure_frame < 1 || static_cast<std::size_t>(o.figure_frame) >= sequence.size()))
         throw InvalidArgument("--figure " + std::to_string(o.figure_frame) + " is not a tracked frame (1.." +
                               std::to_string(sequence.size() - 1) + ")");
     Progress progress(context, "run " + o.mode, sequence.size());
-    kitti::RunOptions ro;
+    vo::RunOptions ro;
     ro.progress = [&](std::size_t done, std::size_t) { progress.update(done); };
     if (!o.figure_out.empty()) {
-        ro.on_frame = [&](std::size_t t, const kitti::StereoImages& images, const FrameData& frame) {
+        ro.on_frame = [&](std::size_t t, const opencv::StereoImages& images, const FrameData& frame) {
             if (static_cast<long>(t) != o.figure_frame) return;
             const std::string title = sequence.name + " frame " + std::to_string(t) + ", mode " + o.mode;
             opencv::write_png(o.figure_out, opencv::draw_labelled_points(images.left, frame.correspondences, frame.labels,
@@ -206,9 +217,9 @@ void run_command(Context& context, const RunCommandOptions& o) {
         };
     }
 #ifdef MLPSLAM_HAVE_CERES
-    const kitti::VoRun result = kitti::run_vo(sequence, config, ro, CeresLocalBundleAdjuster{});
+    const vo::VoRun result = vo::run_vo(sequence, config, ro, CeresLocalBundleAdjuster{});
 #else
-    const kitti::VoRun result = kitti::run_vo(sequence, config, ro);
+    const vo::VoRun result = vo::run_vo(sequence, config, ro);
 #endif
     progress.finish();
     if (result.rule_test_accuracy && !context.quiet)
@@ -225,7 +236,7 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
     cmd->add_option("--drive", o->drive, "Drive folder name or number (0001)");
     cmd->add_option("--kitti-odom", o->kitti_odom, "KITTI odometry root (holding sequences/ and poses/)");
     cmd->add_option("--seq", o->seq, "Odometry sequence name (00, 01, ...)");
-    cmd->add_option("--mode", o->mode, "none, oracle, boxdrop, boxes, mlp, full, or epipolar, pointslot, cfp (full with that rule)")->capture_default_str();
+    cmd->add_option("--mode", o->mode, filter_mode_names() + " (pipeline/modes.hpp; the rules are full with that rule)")->capture_default_str();
     cmd->add_option("--tracker", o->tracker, "map (local map, keyframes, local BA) or frame (frame to frame)")
         ->capture_default_str();
     cmd->add_option("--out", o->out, "Trajectory to write (KITTI poses, camera-to-world)")->required();

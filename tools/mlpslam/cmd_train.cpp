@@ -8,16 +8,16 @@
 
 #include "mlpslam/cli.hpp"
 
-#include <mlpslam/atomic_file.hpp>
-#include <mlpslam/classifier_inputs.hpp>
-#include <mlpslam/dataset.hpp>
+#include <mlpslam/classify/inputs.hpp>
+#include <mlpslam/classify/metrics.hpp>
 #include <mlpslam/eval/dataset_batch.hpp>
 #include <mlpslam/eval/filters.hpp>
 #include <mlpslam/eval/protocol.hpp>
-#include <mlpslam/metrics.hpp>
-#include <mlpslam/mlp_batch.hpp>
-#include <mlpslam/mlp_io.hpp>
-#include <mlpslam/trainer.hpp>
+#include <mlpslam/io/atomic_file.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
+#include <mlpslam/mlp/batch.hpp>
+#include <mlpslam/mlp/io.hpp>
+#include <mlpslam/mlp/trainer.hpp>
 
 #include <chrono>
 #include <filesystem>

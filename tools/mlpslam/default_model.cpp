@@ -3,7 +3,7 @@
 #include "mlpslam/default_model.hpp"
 
 #include <mlpslam/default_model_text.hpp>
-#include <mlpslam/mlp_io.hpp>
+#include <mlpslam/mlp/io.hpp>
 
 #include <sstream>
 #include <string>

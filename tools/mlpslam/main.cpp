@@ -1,6 +1,6 @@
 #include "mlpslam/cli.hpp"
 
-#include <mlpslam/atomic_file.hpp>
+#include <mlpslam/io/atomic_file.hpp>
 
 #include <iostream>
 #include <unistd.h>

@@ -1,18 +1,19 @@
 #pragma once
 /// @file baselines/cfp_like.hpp
+/// Over 300 lines: CfpLike's DBSCAN background removal and its fit are one rule, kept with its joint-threshold fit apart.
 /// CfpLike: the CFP-SLAM-like rule (1-D DBSCAN on a box's depths to drop background, then e_Re
 /// and e_D thresholds) and its fit on a training batch.
 
 #include <mlpslam/baselines/cfp_thresholds.hpp>
 #include <mlpslam/baselines/dbscan.hpp>
 #include <mlpslam/baselines/threshold_sweep.hpp>
-#include <mlpslam/box_context.hpp>
-#include <mlpslam/classifier.hpp>
+#include <mlpslam/classify/concepts.hpp>
+#include <mlpslam/classify/normalization.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/features.hpp>
-#include <mlpslam/normalization.hpp>
-#include <mlpslam/point_batch.hpp>
 #include <mlpslam/random.hpp>
+#include <mlpslam/stages/box_context.hpp>
+#include <mlpslam/stages/point_batch.hpp>
 
 #include <algorithm>
 #include <cassert>
@@ -72,7 +73,7 @@ public:
         assert(is_object.size() >= n && context.depth_m.size() == n);
         order_.clear();
         for (std::size_t i = 0; i < n; ++i) {
-            const bool valid = detail::valid_depth(context.depth_m[i]) && context.group[i] != BoxContext::kNoGroup;
+            const bool valid = is_valid_depth(context.depth_m[i]) && context.group[i] != BoxContext::kNoGroup;
             is_object[i] = 1;
             if (valid) order_.push_back(static_cast<std::uint32_t>(i));
         }
@@ -172,7 +173,7 @@ public:
         for (std::size_t i = 0; i < n; ++i) {
             const auto g = batch.group[i];
             const float z = batch.depth_m[i];
-            if (g >= groups || needed_[g] != 2 || !detail::valid_depth(z)) continue;
+            if (g >= groups || needed_[g] != 2 || !is_valid_depth(z)) continue;
             is_object[i] = (z >= range_lo_[g] && z <= range_hi_[g]) ? 1 : 0;
         }
     }

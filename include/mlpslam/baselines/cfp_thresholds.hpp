@@ -3,9 +3,9 @@
 /// The joint e_Re / e_D threshold fit of CfpLike on points whose object flags are known.
 
 #include <mlpslam/baselines/threshold_sweep.hpp>
+#include <mlpslam/classify/normalization.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/features.hpp>
-#include <mlpslam/normalization.hpp>
 
 #include <algorithm>
 #include <cstddef>

@@ -9,12 +9,13 @@
 /// space (log1p(px^2) for e_Re under log1p); the raw-unit threshold is the inverse transform.
 
 #include <mlpslam/baselines/threshold_sweep.hpp>
-#include <mlpslam/classifier.hpp>
+#include <mlpslam/classify/concepts.hpp>
+#include <mlpslam/classify/normalization.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/features.hpp>
-#include <mlpslam/normalization.hpp>
-#include <mlpslam/point_batch.hpp>
 #include <mlpslam/random.hpp>
+#include <mlpslam/statistics.hpp>
+#include <mlpslam/stages/point_batch.hpp>
 
 #include <algorithm>
 #include <array>
@@ -140,16 +141,13 @@ public:
     /// PointSLOT's object vote on the raw errors of one object's points: drop the errors above
     /// outlier_factor x median, average the rest, dynamic above the vote threshold; no verdict
     /// with fewer than min_points errors. `scratch` must hold errors.size() floats (no allocation).
-    /// @note PointSLOT (Zhang et al.) per-object reprojection-error test, as design section 3 summarises it.
+    /// @note PointSLOT (Zhang et al.) per-object reprojection-error test, as docs/baselines.md summarises it.
     [[nodiscard]] ObjectVote object_vote(std::span<const float> errors, std::span<float> scratch) const noexcept {
         ObjectVote v;
         if (errors.size() < vote_.min_points || scratch.size() < errors.size()) return v;
         std::copy(errors.begin(), errors.end(), scratch.begin());
         const auto s = scratch.first(errors.size());
-        const auto mid = s.begin() + static_cast<std::ptrdiff_t>(s.size() / 2);
-        std::nth_element(s.begin(), mid, s.end());
-        double median = *mid;
-        if (s.size() % 2 == 0) median = 0.5 * (median + *std::max_element(s.begin(), mid));
+        const double median = median_in_place(s);
         const double limit = vote_.outlier_factor * median;
         double sum = 0.0;
         for (float e : errors)

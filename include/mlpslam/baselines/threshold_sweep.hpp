@@ -98,8 +98,8 @@ struct ValueLabel {
 ///
 /// Why accuracy and not F1: the evaluation splits are balanced 1:1, so accuracy is balanced
 /// accuracy; maximising F1 instead drifts to "everything dynamic" (recall 1, precision 0.5,
-/// F1 66.7 at 50 % accuracy) for any weak feature, e_D on the real drive for one (design
-/// section 8).
+/// F1 66.7 at 50 % accuracy) for any weak feature, e_D on the real drive for one
+/// (docs/results.md).
 /// @throws InvalidArgument when the sizes differ, there are no values, or a value is not finite.
 [[nodiscard]] inline ThresholdRule fit_threshold_max_accuracy(std::span<const float> values,
                                                               std::span<const std::uint8_t> labels,

@@ -1,11 +1,12 @@
 #pragma once
 /// @file ceres/local_ba.hpp
+/// Over 300 lines: the two Ceres passes, their problem building and the write-back are one adjuster.
 /// CeresLocalBundleAdjuster: windowed local bundle adjustment of a BundleProblem on Ceres Solver,
 /// with ORB-SLAM2's LocalBundleAdjustment behaviour: stereo and mono reprojection residuals with
 /// the pose solver's information and Huber widths, a first pass with Huber, observations with
 /// chi2 above threshold or the point not in front of the camera dropped, a second pass without
 /// Huber, the outlier flags from the final estimate. Needs the optional mlpslam::ceres target.
-/// @note Design sections 3 and 9; ORB-SLAM2 Optimizer.cc, LocalBundleAdjustment; docs/local_ba.md.
+/// @note ORB-SLAM2 Optimizer::LocalBundleAdjustment (residuals, Huber, two passes); docs/local_ba.md.
 
 #include <mlpslam/camera.hpp>
 #include <mlpslam/ceres/bundle_check.hpp>

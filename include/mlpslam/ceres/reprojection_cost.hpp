@@ -3,7 +3,7 @@
 /// Stereo (u, v, u_R) and mono (u, v) reprojection residuals of a world point seen by a keyframe,
 /// as Ceres cost functions with analytic Jacobians: pose/residuals.hpp's residual (predicted -
 /// observed, pixels) times sqrt(information), information 1/scale_factor^(2 octave).
-/// @note Design section 3 (pose solver residuals); ORB-SLAM2's EdgeStereoSE3ProjectXYZ and
+/// @note The paper's Eq. (2) (pose/residuals.hpp); ORB-SLAM2's EdgeStereoSE3ProjectXYZ and
 /// EdgeSE3ProjectXYZ (Optimizer.cc, LocalBundleAdjustment).
 
 #include <mlpslam/camera.hpp>

@@ -3,10 +3,10 @@
 /// What the evaluation protocol reads: a labelled file (or several pooled into one source) with
 /// every row as a PointBatch, and the parts (train, validation, test) cut from such sources.
 
-#include <mlpslam/dataset.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/eval/dataset_batch.hpp>
-#include <mlpslam/point_batch.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
+#include <mlpslam/stages/point_batch.hpp>
 
 #include <cstddef>
 #include <cstdint>

@@ -5,11 +5,11 @@
 /// depths each box's clustering sees. The same numbers come from a live frame
 /// (PointBatchBuilder::build(FrameData, ...)), so a model trained on the CSV can be fed by the pipeline.
 
-#include <mlpslam/box_context.hpp>
-#include <mlpslam/dataset.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/features.hpp>
-#include <mlpslam/point_batch.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
+#include <mlpslam/stages/box_context.hpp>
+#include <mlpslam/stages/point_batch.hpp>
 
 #include <cstddef>
 #include <cstdint>

@@ -2,10 +2,10 @@
 /// @file eval/filters.hpp
 /// Which rows of a labelled dataset an evaluation keeps: without the ambiguous shell, and without
 /// dynamic rows whose object barely moves them (motion_px below a cut: invisible to any two-frame
-/// test, design section 8).
+/// test, docs/results.md).
 
-#include <mlpslam/dataset.hpp>
 #include <mlpslam/error.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
 #include <mlpslam/types.hpp>
 
 #include <cmath>

@@ -2,18 +2,19 @@
 /// @file eval/methods.hpp
 /// The methods of the Table 1 evaluation by name, with the paper's figures, and how each is built
 /// from one set of settings. The core methods (mlp, mlp+, pointslot, cfp, epipolar) are made here;
-/// svm and svm+ need libsvm (svm.hpp, make_svm_method) and are listed so that a program built
+/// svm and svm+ need libsvm (baselines/svm.hpp, make_svm_method) and are listed so that a program built
 /// without it can say so.
 
 #include <mlpslam/baselines.hpp>
-#include <mlpslam/box_context.hpp>
-#include <mlpslam/classifier_inputs.hpp>
+#include <mlpslam/baselines/rules.hpp>
+#include <mlpslam/classify/inputs.hpp>
+#include <mlpslam/classify/normalization.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/eval/protocol.hpp>
-#include <mlpslam/mlp_batch.hpp>
-#include <mlpslam/mlp_io.hpp>
-#include <mlpslam/normalization.hpp>
-#include <mlpslam/trainer.hpp>
+#include <mlpslam/mlp/batch.hpp>
+#include <mlpslam/mlp/io.hpp>
+#include <mlpslam/mlp/trainer.hpp>
+#include <mlpslam/stages/box_context.hpp>
 
 #include <cstddef>
 #include <optional>
@@ -94,12 +95,10 @@ template <class Variant>
         if (name == "mlp+") c.context = s.context_features;
         return Variant(std::in_place_type<MlpBatchClassifier>, std::move(c));
     }
-    if (name == "pointslot") return Variant(std::in_place_type<PointSlotLike>, scaling);
-    if (name == "epipolar") return Variant(std::in_place_type<EpipolarOnly>, scaling);
-    if (name == "cfp") {
-        CfpLikeConfig c;
-        c.combine = s.cfp_or ? CfpCombine::Or : CfpCombine::And;
-        return Variant(std::in_place_type<CfpLike>, scaling, c);
+    if (const std::optional<Rule> rule = parse_rule(name)) {
+        CfpLikeConfig cfp;
+        cfp.combine = s.cfp_or ? CfpCombine::Or : CfpCombine::And;
+        return std::visit([](auto r) { return Variant(std::move(r)); }, make_rule(*rule, scaling, cfp));
     }
     (void)find_method(name);  // unknown names throw
     return std::nullopt;

@@ -6,17 +6,17 @@
 /// every method fitted on the training part (tuned on validation
 /// where it has hyper-parameters, with Rng(seed + 1) for anything random), timed and scored on
 /// the test part; the scores aggregated as mean and sample standard deviation over the seeds.
-/// Nothing here is virtual: a method is any FittableClassifier (classifier.hpp).
+/// Nothing here is virtual: a method is any FittableClassifier (classify/concepts.hpp).
 
-#include <mlpslam/classifier.hpp>
-#include <mlpslam/dataset.hpp>
+#include <mlpslam/classify/concepts.hpp>
+#include <mlpslam/classify/metrics.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/eval/data.hpp>
 #include <mlpslam/eval/dataset_batch.hpp>
 #include <mlpslam/eval/filters.hpp>
-#include <mlpslam/metrics.hpp>
-#include <mlpslam/point_batch.hpp>
+#include <mlpslam/io/labelled_csv.hpp>
 #include <mlpslam/random.hpp>
+#include <mlpslam/stages/point_batch.hpp>
 
 #include <algorithm>
 #include <chrono>

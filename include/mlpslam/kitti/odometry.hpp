@@ -1,16 +1,16 @@
 #pragma once
 /// @file kitti/odometry.hpp
 /// KITTI odometry layout: ROOT/sequences/NAME/{image_0,image_1}/NNNNNN.png, calib.txt (P0, P1),
-/// times.txt, and ROOT/poses/NAME.txt when present. Part of mlpslam::opencv.
+/// times.txt, and ROOT/poses/NAME.txt when present. Eigen only: the images are read by
+/// opencv::read_stereo_pair from image_files().
 
 #include <mlpslam/camera.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/geometry.hpp>
+#include <mlpslam/image.hpp>
+#include <mlpslam/io/png_size.hpp>
 #include <mlpslam/kitti/text.hpp>
 #include <mlpslam/limits.hpp>
-
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -18,52 +18,6 @@
 #include <vector>
 
 namespace mlpslam::kitti {
-
-/// A rectified grey stereo pair.
-struct StereoImages {
-    cv::Mat left;   ///< CV_8UC1
-    cv::Mat right;  ///< CV_8UC1, same size as left
-};
-
-/// Throws unless both sides of a width x height image lie within limits::kMinImageSidePx and
-/// limits::kMaxImageSidePx; `file` names the image in the message.
-inline void check_image_side_limits(int width_px, int height_px, const std::string& file) {
-    if (width_px < limits::kMinImageSidePx || height_px < limits::kMinImageSidePx || width_px > limits::kMaxImageSidePx ||
-        height_px > limits::kMaxImageSidePx)
-        throw DataError(file, 0, "image is " + std::to_string(width_px) + "x" + std::to_string(height_px) +
-                                     " px; each side must be " + std::to_string(limits::kMinImageSidePx) + " to " +
-                                     std::to_string(limits::kMaxImageSidePx) +
-                                     " px (limits::kMinImageSidePx, kMaxImageSidePx)");
-}
-
-/// Reads an 8-bit grey image whose sides lie within the limits of limits.hpp.
-/// @throws DataError naming the file when it is missing, not decodable, or too small or too large.
-[[nodiscard]] inline cv::Mat read_gray_image(const std::filesystem::path& path) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) throw DataError(path.string(), 0, "missing image (no such file)");
-    cv::Mat image = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
-    if (image.empty()) throw DataError(path.string(), 0, "cannot decode image");
-    check_image_side_limits(image.cols, image.rows, path.string());
-    return image;
-}
-
-namespace detail {
-/// Reads both images of a pair and checks they have the same size, and the calibration's size
-/// when `width_px` and `height_px` are known (> 0).
-inline StereoImages read_pair(const std::filesystem::path& left, const std::filesystem::path& right, int width_px = 0,
-                              int height_px = 0) {
-    StereoImages p{read_gray_image(left), read_gray_image(right)};
-    if (width_px > 0 && height_px > 0 && (p.left.cols != width_px || p.left.rows != height_px))
-        throw DataError(left.string(), 0, "image is " + std::to_string(p.left.cols) + "x" + std::to_string(p.left.rows) +
-                                              " px but the calibration says " + std::to_string(width_px) + "x" +
-                                              std::to_string(height_px));
-    if (p.left.size() != p.right.size())
-        throw DataError(right.string(), 0, "image is " + std::to_string(p.right.cols) + "x" + std::to_string(p.right.rows) +
-                                               " px but the left image " + left.string() + " is " +
-                                               std::to_string(p.left.cols) + "x" + std::to_string(p.left.rows));
-    return p;
-}
-}  // namespace detail
 
 /// One sequence in the KITTI odometry layout.
 struct OdometrySequence {
@@ -85,11 +39,10 @@ struct OdometrySequence {
     [[nodiscard]] std::filesystem::path right_image_path(std::size_t frame) const {
         return sequence_dir / "image_1" / image_name(frame);
     }
-    /// Reads stereo pair `frame`.
-    /// @throws DataError naming the image that is missing, undecodable, or of another size than
-    /// the first left image (the camera's size).
-    [[nodiscard]] StereoImages load_images(std::size_t frame) const {
-        return detail::read_pair(left_image_path(frame), right_image_path(frame), camera.width_px, camera.height_px);
+    /// The files of stereo pair `frame` and the size they must have (the first left image's);
+    /// opencv::read_stereo_pair reads them.
+    [[nodiscard]] StereoImageFiles image_files(std::size_t frame) const {
+        return {left_image_path(frame), right_image_path(frame), camera.width_px, camera.height_px};
     }
     /// Ground-truth T_{to<-from} between two frames (camera `from` to camera `to`).
     /// @throws InvalidArgument without poses or for a frame out of range.
@@ -129,10 +82,10 @@ private:
                 throw DataError(p.string(), 0, "missing image of frame " + std::to_string(i) + " (times.txt has " +
                                                    std::to_string(seq.size()) + " frames)");
     }
-    const cv::Mat first = read_gray_image(seq.left_image_path(0));
+    const ImageSize first = read_png_size(seq.left_image_path(0));
     try {
-        seq.camera = StereoCamera::from_projection_matrices(calib.matrix<3, 4>("P0"), calib.matrix<3, 4>("P1"), first.cols,
-                                                            first.rows);
+        seq.camera = StereoCamera::from_projection_matrices(calib.matrix<3, 4>("P0"), calib.matrix<3, 4>("P1"), first.width_px,
+                                                            first.height_px);
     } catch (const InvalidArgument& e) {
         throw DataError(calib_path.string(), calib.entries.at("P1").line, e.what());
     }

@@ -2,7 +2,7 @@
 /// @file kitti/raw.hpp
 /// KITTI raw layout: DATE/calib_{cam_to_cam,velo_to_cam,imu_to_velo}.txt and
 /// DATE/DRIVE/{image_00,image_01}/data/*.png, timestamps, oxts/data/*.txt, turned into the
-/// rectified stereo camera and ground-truth poses of the rectified left camera. Part of mlpslam::opencv.
+/// rectified stereo camera and ground-truth poses of the rectified left camera. Eigen only: the images are read by opencv::read_stereo_pair from image_files().
 
 #include <mlpslam/camera.hpp>
 #include <mlpslam/error.hpp>
@@ -176,13 +176,12 @@ struct RawDrive {
     [[nodiscard]] std::size_t size() const noexcept { return left_images.size(); }
     /// The rectified stereo camera.
     [[nodiscard]] const StereoCamera& camera() const noexcept { return calibration.camera; }
-    /// Reads stereo pair `frame`.
-    /// @throws DataError naming an image that is missing, undecodable, or of another size than
-    /// the calibration's S_rect_00.
-    [[nodiscard]] StereoImages load_images(std::size_t frame) const {
-        if (frame >= size()) throw InvalidArgument("RawDrive::load_images: frame " + std::to_string(frame) + " out of range");
-        return detail::read_pair(left_images[frame], right_images[frame], calibration.camera.width_px,
-                                 calibration.camera.height_px);
+    /// The files of stereo pair `frame` and the size they must have (the calibration's
+    /// S_rect_00); opencv::read_stereo_pair reads them.
+    /// @throws InvalidArgument for a frame out of range.
+    [[nodiscard]] StereoImageFiles image_files(std::size_t frame) const {
+        if (frame >= size()) throw InvalidArgument("RawDrive::image_files: frame " + std::to_string(frame) + " out of range");
+        return {left_images[frame], right_images[frame], calibration.camera.width_px, calibration.camera.height_px};
     }
     /// Ground-truth T_{to<-from} between the rectified left cameras of two frames.
     [[nodiscard]] RigidMotion relative_motion(std::size_t from, std::size_t to) const {

@@ -13,8 +13,8 @@
 ///
 /// Every file is written atomically (PNGs encoded in memory, then written). Part of mlpslam::opencv.
 
-#include <mlpslam/atomic_file.hpp>
 #include <mlpslam/error.hpp>
+#include <mlpslam/io/atomic_file.hpp>
 #include <mlpslam/kitti/tracking_labels.hpp>
 #include <mlpslam/sim/sequence.hpp>
 

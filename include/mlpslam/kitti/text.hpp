@@ -2,15 +2,15 @@
 /// @file kitti/text.hpp
 /// Readers for KITTI's small text files: "KEY: v v v" calibration files, whitespace-separated
 /// number rows (poses, OXTS packets), timestamps, each as parse_* (a stream, for tests and
-/// fuzzing) and read_* (a file). Lines come from LineReader (text_reader.hpp). Every failure is
+/// fuzzing) and read_* (a file). Lines come from LineReader (io/text_reader.hpp). Every failure is
 /// a DataError naming the file and, where there is one, the 1-based line. Eigen only, though
 /// it belongs to the KITTI loaders of mlpslam::opencv.
 
 #include <mlpslam/error.hpp>
 #include <mlpslam/geometry.hpp>
+#include <mlpslam/io/text_reader.hpp>
+#include <mlpslam/io/trajectory_files.hpp>
 #include <mlpslam/limits.hpp>
-#include <mlpslam/text_reader.hpp>
-#include <mlpslam/trajectory.hpp>
 
 #include <Eigen/Core>
 
@@ -186,7 +186,7 @@ inline void require_increasing_times(std::span<const double> times_s, std::span<
 }
 
 /// Reads a KITTI pose file: one row-major 3x4 camera-to-world matrix [R | t] per line (the one
-/// pose reader: mlpslam::read_kitti_poses of trajectory.hpp).
+/// pose reader: mlpslam::read_kitti_poses of io/trajectory_files.hpp).
 /// @throws DataError naming the file and line for a wrong count or a rotation that is not orthonormal.
 [[nodiscard]] inline std::vector<RigidMotion> read_kitti_poses(const std::filesystem::path& path) {
     return mlpslam::read_kitti_poses(path);

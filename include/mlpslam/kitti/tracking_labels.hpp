@@ -17,9 +17,9 @@
 
 #include <mlpslam/error.hpp>
 #include <mlpslam/geometry.hpp>
+#include <mlpslam/io/text_reader.hpp>
 #include <mlpslam/kitti/text.hpp>
 #include <mlpslam/limits.hpp>
-#include <mlpslam/text_reader.hpp>
 #include <mlpslam/types.hpp>
 
 #include <Eigen/Geometry>
@@ -51,7 +51,7 @@ struct TrackingLabel {
     double rotation_y_rad = 0, rotation_x_rad = 0, rotation_z_rad = 0;
     bool moving = false;
 
-    /// T_{camera<-object} in kitti::FrameObject's object axes (x length, y width, z up, origin
+    /// T_{camera<-object} in label::FrameObject's object axes (x length, y width, z up, origin
     /// at the bottom-face centre).
     [[nodiscard]] RigidMotion camera_from_object() const {
         const Eigen::Matrix3d r = (Eigen::AngleAxisd(rotation_y_rad, Eigen::Vector3d::UnitY()) *

@@ -5,7 +5,7 @@
 /// it to any LocalBundleAdjuster (the optional Ceres one in mlpslam/ceres/local_ba.hpp, or the
 /// user's own g2o one) and reads back the poses, the points and the outlier observations.
 /// Eigen only.
-/// @note Design sections 3 and 6; ORB-SLAM2 Optimizer.cc, LocalBundleAdjustment.
+/// @note ORB-SLAM2 Optimizer::LocalBundleAdjustment; docs/local_ba.md.
 
 #include <mlpslam/camera.hpp>
 #include <mlpslam/geometry.hpp>

@@ -6,7 +6,7 @@
 /// window, the projection search, PoseOptimizer from the predicted pose, retirement by dynamic
 /// votes and by repeated pose outliers; then the keyframe decision, point creation, culling and
 /// local bundle adjustment through any LocalBundleAdjuster. Eigen only.
-/// @note Design section 9; ORB-SLAM2 Tracking::TrackLocalMap, CreateNewKeyFrame and
+/// @note docs/local_map.md; ORB-SLAM2 Tracking::TrackLocalMap, CreateNewKeyFrame and
 /// LocalMapping::Run (synchronous here).
 
 #include <mlpslam/camera.hpp>
@@ -71,6 +71,8 @@ struct MapTrackReport {
     std::size_t local_keyframes = 0;
     std::size_t local_points = 0;
     std::size_t inliers = 0;        ///< map points the pose kept
+    /// PoseEstimate::translation_sigma_m of the map pose (NaN when it failed)
+    double translation_sigma_m = std::numeric_limits<double>::quiet_NaN();
     std::size_t dynamic_votes = 0;  ///< votes cast this frame
     std::size_t retired_dynamic = 0;   ///< points retired by their votes
     std::size_t retired_outliers = 0;  ///< points retired as repeated pose outliers
@@ -209,6 +211,7 @@ private:
         }
         report_.ok = true;
         report_.inliers = e.inliers;
+        report_.translation_sigma_m = e.translation_sigma_m;
         frame.camera_from_world = detail::orthonormalized(e.motion * predicted);
         const auto inliers = optimizer_.inliers();
         for (std::size_t j = 0; j < points_.size(); ++j) {

@@ -3,9 +3,10 @@
 /// The local map's data: a frame's keypoints as the map sees them (MapFrame), keyframes and map
 /// points. Eigen only; the map never includes the pipeline's users, and the pipeline never
 /// includes map/.
-/// @note Design section 9; ORB-SLAM2's KeyFrame and MapPoint (Mur-Artal and Tardos, 2017).
+/// @note docs/local_map.md; ORB-SLAM2's KeyFrame and MapPoint (Mur-Artal and Tardos, 2017).
 
 #include <mlpslam/geometry.hpp>
+#include <mlpslam/types.hpp>
 
 #include <Eigen/Core>
 
@@ -36,7 +37,7 @@ struct MapKeypoint {
 
     /// True when the keypoint has a usable stereo depth.
     [[nodiscard]] bool has_depth() const noexcept {
-        return depth_m > 0.0f && depth_m < std::numeric_limits<float>::infinity() && right_u == right_u;
+        return is_valid_depth(depth_m) && right_u == right_u;
     }
 };
 

@@ -1,5 +1,6 @@
 #pragma once
 /// @file mlp/kernels_avx512.hpp
+/// Over 300 lines: the AVX-512 kernels: the dense layer blocks and the fused small-model path at 16 lanes.
 /// AVX-512F kernel: 16 points per zmm lane set, tiles of kTile points carried through every layer
 /// in an L1-resident workspace, each layer register-blocked over kBlock output neurons, the last
 /// hidden layer fused with the output layer; batches under kSmallBatch points put neurons in the

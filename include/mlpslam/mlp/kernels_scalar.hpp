@@ -4,9 +4,9 @@
 /// layer in turn), a tile of points at a time. Always compiled; the oracle every SIMD kernel is
 /// tested against, and the backend on CPUs and compilers without AVX2.
 
+#include <mlpslam/classify/normalization.hpp>
 #include <mlpslam/features.hpp>
 #include <mlpslam/mlp/model.hpp>
-#include <mlpslam/normalization.hpp>
 
 #include <algorithm>
 #include <cmath>

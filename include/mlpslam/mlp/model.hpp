@@ -3,9 +3,9 @@
 /// The multilayer perceptron's parameters: dense layers D -> hidden... -> 2 with ReLU between
 /// them, float32 weights, and the feature normaliser the model was trained with.
 
+#include <mlpslam/classify/normalization.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/limits.hpp>
-#include <mlpslam/normalization.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -45,7 +45,7 @@ struct MlpModel {
     FeatureNormalizer normalizer;  ///< applied to the raw features first (log1p and z-score)
     std::vector<MlpLayer> layers;  ///< at least one; the last has kMlpOutputs outputs
     std::string trained_on;        ///< free-text provenance: data file, split seed, preset, ...
-    /// Name of each input row, in order (classifier_inputs.hpp: e_I, e_D, e_Re, depth_z, ...);
+    /// Name of each input row, in order (classify/inputs.hpp: e_I, e_D, e_Re, depth_z, ...);
     /// empty: default_mlp_input_names().
     std::vector<std::string> inputs;
 

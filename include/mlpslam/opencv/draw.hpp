@@ -4,8 +4,8 @@
 /// dynamic yellow, undecided grey, object boxes red when the object truly moves and green
 /// otherwise (white when unknown); and PNG output written atomically. Part of mlpslam::opencv.
 
-#include <mlpslam/atomic_file.hpp>
 #include <mlpslam/error.hpp>
+#include <mlpslam/io/atomic_file.hpp>
 #include <mlpslam/types.hpp>
 
 #include <opencv2/core.hpp>

@@ -14,11 +14,11 @@
 
 #include <mlpslam/camera.hpp>
 #include <mlpslam/concepts.hpp>
-#include <mlpslam/frontend.hpp>
 #include <mlpslam/error.hpp>
-#include <mlpslam/limits.hpp>
+#include <mlpslam/frontend.hpp>
 #include <mlpslam/geometry.hpp>
 #include <mlpslam/image.hpp>
+#include <mlpslam/limits.hpp>
 #include <mlpslam/opencv/image.hpp>
 #include <mlpslam/opencv/orb/extractor.hpp>
 #include <mlpslam/opencv/orb/frame.hpp>
@@ -31,21 +31,24 @@
 #include <opencv2/imgproc.hpp>
 
 #include <chrono>
+#include <exception>
 #include <span>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
 namespace mlpslam::opencv {
 
 /// Stereo ORB frontend: ORB-SLAM2-like extraction, stereo matching and frame-to-frame matching.
-/// Not thread-safe (it keeps pyramids and scratch buffers between calls, so a warmed-up frontend
-/// reuses their memory).
+/// Not thread-safe to call from several threads (it keeps pyramids and scratch buffers between
+/// calls, so a warmed-up frontend reuses their memory); process() itself extracts the right image
+/// on a second thread (OrbFrontendConfig::parallel_extraction). Links Threads::Threads.
 class StereoOrbFrontend {
 public:
     /// @throws InvalidArgument when the camera or the configuration cannot be used.
     explicit StereoOrbFrontend(StereoCamera camera, OrbFrontendConfig config = {})
-        : camera_(camera), config_(checked(camera, config)), extractor_(config_),
+        : camera_(camera), config_(checked(camera, config)), extractor_(config_), right_extractor_(config_),
           stereo_(camera_, config_, extractor_.scales()), temporal_(camera_, config_, extractor_.scales()) {}
 
     /// Extracts ORB features from both rectified images (8-bit grey or BGR, same size) and matches
@@ -65,9 +68,33 @@ public:
                                   std::to_string(limits::kMaxImageSidePx) + " px (limits::kMinImageSidePx, kMaxImageSidePx)");
         const auto t0 = clock::now();
         StereoFrame frame;
-        extractor_.extract(to_gray(left, gray_left_), left_pyramid_, frame.keypoints, frame.descriptors);
         cv::Mat right_descriptors;
-        extractor_.extract(to_gray(right, gray_right_), right_pyramid_, right_keypoints_, right_descriptors);
+        const cv::Mat& left_gray = to_gray(left, gray_left_);
+        const cv::Mat& right_gray = to_gray(right, gray_right_);
+        auto extract_right = [&] {
+            right_extractor_.extract(right_gray, right_pyramid_, right_keypoints_, right_descriptors);
+        };
+        if (config_.parallel_extraction) {
+            std::exception_ptr right_error;
+            std::thread right_thread([&] {
+                try {
+                    extract_right();
+                } catch (...) {
+                    right_error = std::current_exception();
+                }
+            });
+            try {
+                extractor_.extract(left_gray, left_pyramid_, frame.keypoints, frame.descriptors);
+            } catch (...) {
+                right_thread.join();
+                throw;
+            }
+            right_thread.join();
+            if (right_error) std::rethrow_exception(right_error);
+        } else {
+            extractor_.extract(left_gray, left_pyramid_, frame.keypoints, frame.descriptors);
+            extract_right();
+        }
         const auto t1 = clock::now();
         stereo_.match(frame, left_pyramid_, right_keypoints_, right_descriptors, right_pyramid_);
         const auto t2 = clock::now();
@@ -136,7 +163,8 @@ private:
 
     StereoCamera camera_;
     OrbFrontendConfig config_;
-    OrbExtractor extractor_;
+    OrbExtractor extractor_;        ///< the left image's (its scales are the matchers')
+    OrbExtractor right_extractor_;  ///< the right image's: its own state, so both can run at once
     StereoRowMatcher stereo_;
     TemporalMatcher temporal_;
     FrontendTimings timings_;

@@ -3,9 +3,10 @@
 /// What FilterPipeline can do with a frame (its modes), what it reports per stage (timings) and
 /// its settings.
 
-#include <mlpslam/depth_filter.hpp>
+#include <mlpslam/baselines/rules.hpp>
 #include <mlpslam/error.hpp>
-#include <mlpslam/error_features.hpp>
+#include <mlpslam/stages/depth_filter.hpp>
+#include <mlpslam/stages/error_features.hpp>
 
 #include <array>
 #include <cstddef>
@@ -16,9 +17,10 @@
 
 namespace mlpslam {
 
-/// Which points each of the two poses uses.
+/// Which points each of the two poses uses, and what judges the in-box candidates.
 /// @note The paper's Tables 2 and 5: "ORB-SLAM2" = None, DynaSLAM-like = BoxDrop, "object
-/// tracking only" = Boxes, "MLP only" = ClassifierOnly, the paper's system = Full.
+/// tracking only" = Boxes, "MLP only" = ClassifierOnly, the paper's system = Full; its Table 1
+/// rules in the MLP's place = Epipolar, PointSlot, Cfp.
 enum class FilterMode : std::uint8_t {
     None,            ///< every point, one pose (no filter: ORB-SLAM2-like)
     Oracle,          ///< drop the points in boxes of objects that truly move (ground truth; diagnosis only)
@@ -26,30 +28,82 @@ enum class FilterMode : std::uint8_t {
     Boxes,           ///< drop in-box points except DepthFilter background (the paper's "object tracking only")
     ClassifierOnly,  ///< no boxes: coarse pose from every point, the classifier judges every point ("MLP only")
     Full,            ///< DepthFilter, coarse pose, errors, classifier on the candidates, fine pose (the paper)
+    Epipolar,        ///< Full with the EpipolarOnly rule as the classifier
+    PointSlot,       ///< Full with the PointSlotLike rule as the classifier
+    Cfp,             ///< Full with the CfpLike rule as the classifier
 };
 
-inline constexpr std::array<std::string_view, 6> kFilterModeNames{"none", "oracle", "boxdrop", "boxes", "mlp", "full"};
+/// What a mode is and what it needs: the one table every parser, message and check reads.
+struct FilterModeInfo {
+    FilterMode mode;
+    std::string_view name;         ///< as the command line spells it
+    FilterMode stages;             ///< the stage order it runs (a rule mode runs Full's)
+    bool needs_boxes;              ///< reads object boxes
+    bool needs_classifier;         ///< judges points with a classifier (the MLP or a rule)
+    bool needs_mlp;                ///< the classifier is the MLP (weights)
+    std::optional<Rule> rule;      ///< the classifier is this rule, fitted on a labelled CSV
+    std::string_view description;  ///< one line for help texts
+};
 
-/// Name of a mode as the command line spells it ("mlp" for ClassifierOnly).
-[[nodiscard]] constexpr std::string_view to_string(FilterMode m) noexcept {
-    return kFilterModeNames[static_cast<std::size_t>(m)];
+/// Every mode, in FilterMode order.
+inline constexpr std::array<FilterModeInfo, 9> kFilterModes{{
+    {FilterMode::None, "none", FilterMode::None, false, false, false, std::nullopt, "every point, one pose (no filter)"},
+    {FilterMode::Oracle, "oracle", FilterMode::Oracle, true, false, false, std::nullopt,
+     "drop the boxes of truly moving objects (ground truth)"},
+    {FilterMode::BoxDrop, "boxdrop", FilterMode::BoxDrop, true, false, false, std::nullopt,
+     "drop every potentially dynamic box (DynaSLAM-like)"},
+    {FilterMode::Boxes, "boxes", FilterMode::Boxes, true, false, false, std::nullopt,
+     "drop in-box points but the depth filter's background"},
+    {FilterMode::ClassifierOnly, "mlp", FilterMode::ClassifierOnly, false, true, true, std::nullopt,
+     "no boxes, the MLP judges every point"},
+    {FilterMode::Full, "full", FilterMode::Full, true, true, true, std::nullopt, "the paper's pipeline with the MLP"},
+    {FilterMode::Epipolar, "epipolar", FilterMode::Full, true, true, false, Rule::Epipolar,
+     "the full pipeline with the e_D rule"},
+    {FilterMode::PointSlot, "pointslot", FilterMode::Full, true, true, false, Rule::PointSlot,
+     "the full pipeline with the PointSLOT-like rule"},
+    {FilterMode::Cfp, "cfp", FilterMode::Full, true, true, false, Rule::Cfp, "the full pipeline with the CFP-like rule"},
+}};
+
+static_assert(
+    [] {
+        for (std::size_t k = 0; k < kFilterModes.size(); ++k)
+            if (kFilterModes[k].mode != static_cast<FilterMode>(k)) return false;
+        return true;
+    }(),
+    "kFilterModes must list the modes in FilterMode order");
+
+/// The table row of a mode.
+[[nodiscard]] constexpr const FilterModeInfo& mode_info(FilterMode m) noexcept {
+    return kFilterModes[static_cast<std::size_t>(m)];
 }
 
-/// Parses a mode name (see kFilterModeNames); nullopt for anything else.
+/// Name of a mode as the command line spells it ("mlp" for ClassifierOnly).
+[[nodiscard]] constexpr std::string_view to_string(FilterMode m) noexcept { return mode_info(m).name; }
+
+/// Parses a mode name (see kFilterModes); nullopt for anything else.
 [[nodiscard]] constexpr std::optional<FilterMode> parse_filter_mode(std::string_view s) noexcept {
-    for (std::size_t k = 0; k < kFilterModeNames.size(); ++k)
-        if (kFilterModeNames[k] == s) return static_cast<FilterMode>(k);
+    for (const FilterModeInfo& i : kFilterModes)
+        if (i.name == s) return i.mode;
     return std::nullopt;
 }
 
-/// True for the modes whose labels come from a classifier.
-[[nodiscard]] constexpr bool uses_classifier(FilterMode m) noexcept {
-    return m == FilterMode::ClassifierOnly || m == FilterMode::Full;
+/// Every mode name, comma-separated, for messages and help texts.
+[[nodiscard]] inline std::string filter_mode_names() {
+    std::string out;
+    for (const FilterModeInfo& i : kFilterModes) (out += out.empty() ? "" : ", ") += i.name;
+    return out;
 }
+
+/// The stage order a mode runs (Full for the rule modes).
+[[nodiscard]] constexpr FilterMode stage_order(FilterMode m) noexcept { return mode_info(m).stages; }
+/// True for the modes whose labels come from a classifier (the MLP or a rule).
+[[nodiscard]] constexpr bool uses_classifier(FilterMode m) noexcept { return mode_info(m).needs_classifier; }
+/// True for the modes whose classifier is the MLP.
+[[nodiscard]] constexpr bool uses_mlp(FilterMode m) noexcept { return mode_info(m).needs_mlp; }
+/// The rule of a rule mode; nullopt otherwise.
+[[nodiscard]] constexpr std::optional<Rule> rule_of(FilterMode m) noexcept { return mode_info(m).rule; }
 /// True for the modes that read object boxes.
-[[nodiscard]] constexpr bool uses_boxes(FilterMode m) noexcept {
-    return m == FilterMode::Oracle || m == FilterMode::BoxDrop || m == FilterMode::Boxes || m == FilterMode::Full;
-}
+[[nodiscard]] constexpr bool uses_boxes(FilterMode m) noexcept { return mode_info(m).needs_boxes; }
 /// True for the modes that solve two poses (a coarse one, then a fine one from it).
 [[nodiscard]] constexpr bool coarse_to_fine(FilterMode m) noexcept { return uses_classifier(m); }
 

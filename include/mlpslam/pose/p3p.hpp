@@ -9,10 +9,10 @@
 /// (a cubic) makes D0 = D1 + gamma D2 rank 2 and indefinite, so Lambda^T D0 Lambda = 0 splits
 /// into two planes. On each plane the quadric Lambda^T D1 Lambda = 0 leaves at most two
 /// directions, the scale follows from the a_ij, and Gauss-Newton polishes the depths. The motion
-/// is then the rigid alignment (Umeyama, trajectory.hpp) of the x_i onto lambda_i y_i.
+/// is then the rigid alignment (Umeyama, pose/umeyama.hpp) of the x_i onto lambda_i y_i.
 
 #include <mlpslam/geometry.hpp>
-#include <mlpslam/trajectory.hpp>
+#include <mlpslam/pose/umeyama.hpp>
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>

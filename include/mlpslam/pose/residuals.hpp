@@ -23,7 +23,7 @@ using StereoJacobian = Eigen::Matrix<double, 3, 6>;
 using MonoJacobian = Eigen::Matrix<double, 2, 6>;
 
 /// The previous-frame 3-D point of a correspondence: depth1 * K^-1 [u1, v1, 1]^T (camera t-1).
-/// @note Design section 2 (back-projection). The caller checks `c.has_depth1()`.
+/// @note Back-projection X = z1 K^-1 [u1, v1, 1]^T (docs/pose.md). The caller checks `c.has_depth1()`.
 [[nodiscard]] inline Eigen::Vector3d previous_point(const StereoCamera& camera, const Correspondence& c) noexcept {
     return camera.back_project(c.u1, c.v1, c.depth1_m);
 }
@@ -46,7 +46,7 @@ namespace detail {
 /// Stereo residual (u - u2, v - v2, u_R - right_u2) with u_R = u - bf / z of the point
 /// y = T x_prev. Writes `jacobian` (d residual / d delta) when non-null.
 /// Returns false, writing nothing, when y is not in front of the camera (z <= 0) or not finite.
-/// @note Design section 3 (pose solver); ORB-SLAM2's EdgeStereoSE3ProjectXYZOnlyPose.
+/// @note The paper's Eq. (2), the residual of the pose objective Eq. (1); ORB-SLAM2's EdgeStereoSE3ProjectXYZOnlyPose.
 [[nodiscard]] inline bool stereo_residual(const StereoCamera& camera, const RigidMotion& motion,
                                           const Eigen::Vector3d& x_prev, double u2, double v2, double right_u2,
                                           Eigen::Vector3d& residual_px, StereoJacobian* jacobian = nullptr) noexcept {

@@ -1,7 +1,8 @@
 #pragma once
 /// @file pose/solver.hpp
 /// PoseOptimizer: motion-only pose refinement with ORB-SLAM2's Optimizer::PoseOptimization
-/// behaviour (design section 3), satisfying the PoseSolver concept.
+/// behaviour (the paper's Eq. (1)-(2); docs/pose.md), satisfying the PoseSolver concept.
+/// Over 300 lines: the optimiser's rounds, its LM iterations and its final checks are one solve.
 
 #include <mlpslam/camera.hpp>
 #include <mlpslam/concepts.hpp>
@@ -57,6 +58,13 @@ struct PoseOptimizerConfig {
     /// 10 Hz over a frame gap of 10 (30 m) with margin, and 90 degrees of rotation.
     double max_translation_m = 50.0;
     double max_rotation_rad = 0.5 * std::numbers::pi;
+    /// Largest PoseEstimate::translation_sigma_m (metres, the weakest direction at 1 px of noise)
+    /// a solve may return: above it the points do not pin the translation down and the solve fails
+    /// with PoseFailure::TranslationUnobservable, so the caller goes on from its motion model and
+    /// reports the frame instead of trusting a guess. On the shared KITTI drive and the simulated
+    /// junction, parked, highway and static streets no frame exceeds 0.011 m (docs/pose.md); 0.05
+    /// leaves a factor of 4.5. Infinity: never.
+    double max_translation_sigma_m = 0.05;
     double min_moved_depth_m = 1e-3;        ///< a point moved closer than this (or behind) is an outlier
 
     /// @throws InvalidArgument naming the first bad setting.
@@ -72,6 +80,7 @@ struct PoseOptimizerConfig {
         require(min_reciprocal_condition >= 0 && min_reciprocal_condition < 1, "min_reciprocal_condition in [0, 1)");
         require(max_translation_m > 0 && max_rotation_rad > 0, "motion bounds must be positive");
         require(min_moved_depth_m >= 0 && std::isfinite(min_moved_depth_m), "min_moved_depth_m must be finite, >= 0");
+        require(max_translation_sigma_m > 0, "max_translation_sigma_m must be positive (infinity: no bound)");
     }
 };
 
@@ -82,6 +91,7 @@ struct PoseOptimizerStats {
     int iterations = 0;                ///< LM iterations over all rounds
     int passes = 0;                    ///< passes over the points that built normal equations
     double reciprocal_condition = 0.0; ///< of the Jacobi-scaled final H (1 = perfectly conditioned)
+    double translation_sigma_m = std::numeric_limits<double>::quiet_NaN();  ///< PoseEstimate::translation_sigma_m
 };
 
 /// Motion-only pose optimiser, ORB-SLAM2's PoseOptimization: stereo (u, v, u_R) residuals for
@@ -90,7 +100,7 @@ struct PoseOptimizerStats {
 /// 6x6 normal equations (LDLT); after every round the chi2 of every used point (outliers too) is
 /// recomputed and points above the threshold are outliers for the next round; no Huber in the
 /// last round. Reusable: scratch lives in the object, so a warmed-up solve allocates nothing.
-/// @note Design section 3; ORB-SLAM2 Optimizer.cc, PoseOptimization.
+/// @note The paper's Eq. (1)-(2); ORB-SLAM2 Optimizer::PoseOptimization; docs/pose.md.
 class PoseOptimizer {
 public:
     /// @throws InvalidArgument for an invalid configuration.
@@ -270,6 +280,23 @@ inline PoseEstimate PoseOptimizer::solve(const StereoCamera& camera, std::span<c
     if (!(stats_.reciprocal_condition >= config_.min_reciprocal_condition))
         return fail(PoseFailure::SingularSystem, initial);
 
+    // How well the inliers constrain the translation: the weakest direction of the translation
+    // block of H^-1 (twist order: translation first).
+    {
+        const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(final_h_);
+        const Eigen::Matrix<double, 6, 6> covariance = ldlt.solve(Eigen::Matrix<double, 6, 6>::Identity());
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> t(covariance.topLeftCorner<3, 3>(), Eigen::EigenvaluesOnly);
+        const double largest = t.info() == Eigen::Success ? t.eigenvalues()(2) : std::numeric_limits<double>::infinity();
+        stats_.translation_sigma_m = std::isfinite(largest) ? std::sqrt(std::max(largest, 0.0))
+                                                            : std::numeric_limits<double>::infinity();
+    }
+
+    if (!(stats_.translation_sigma_m <= config_.max_translation_sigma_m)) {
+        PoseEstimate e = fail(PoseFailure::TranslationUnobservable, initial);
+        e.translation_sigma_m = stats_.translation_sigma_m;  // what the caller reports
+        return e;
+    }
+
     if (!motion.is_valid(1e-6)) return fail(PoseFailure::NonFinite, initial);
     if (motion.translation.norm() > config_.max_translation_m || motion.rotation_angle_rad() > config_.max_rotation_rad)
         return fail(PoseFailure::Implausible, initial);
@@ -285,6 +312,7 @@ inline PoseEstimate PoseOptimizer::solve(const StereoCamera& camera, std::span<c
         sum += round_chi2_[j];
     }
     e.mean_chi2 = sum / static_cast<double>(inliers);
+    e.translation_sigma_m = stats_.translation_sigma_m;
     return e;
 }
 

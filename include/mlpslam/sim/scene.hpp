@@ -3,7 +3,7 @@
 /// The simulator's geometry: textured planar primitives (triangles and parallelograms), the
 /// road's centre line, object models made of boxes, and the helpers that build walls, ground
 /// strips and boxes. World frame: x east, y north, z up, ground at z = 0. Object frame (as
-/// kitti::FrameObject): origin at the bottom-face centre, x along the length (forward), y along
+/// label::FrameObject): origin at the bottom-face centre, x along the length (forward), y along
 /// the width (left), z up.
 
 #include <mlpslam/sim/texture.hpp>

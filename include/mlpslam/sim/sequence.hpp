@@ -46,7 +46,7 @@ struct SimObjectLabel {
     int track_id = 0;
     ObjectClass object_class = ObjectClass::Car;
     double length_m = 0, width_m = 0, height_m = 0;
-    RigidMotion camera_from_object;  ///< object frame as kitti::FrameObject: bottom-face centre, x length, y width, z up
+    RigidMotion camera_from_object;  ///< object frame as label::FrameObject: bottom-face centre, x length, y width, z up
     BoundingBox box_2d;              ///< projected corners (clipped at z = 0.1 m), clipped to the image
     double truncation = 0;           ///< fraction of the unclipped projected box outside the image
     int occlusion = 0;               ///< 0: >= 80 % of its covered pixels visible, 1: >= 40 %, 2: less

@@ -1,5 +1,6 @@
 #pragma once
 /// @file sim/texture.hpp
+/// Over 300 lines: one generator per texture family of the street, all sharing one seeded noise core.
 /// Procedural texture tiles of the street simulator: one periodic 256 x 256 tile per material
 /// (multi-octave value noise, bricks, paving, windows, random blobs), with a mip chain so that
 /// distant surfaces do not alias, sampled bilinearly between two mip levels. Built once per

@@ -28,6 +28,9 @@ struct OrbFrontendConfig {
     /// Farthest accepted stereo depth; 0 means bf / 1 px, i.e. a disparity of at least one pixel
     /// (ORB-SLAM2 accepts any positive disparity, which gives meaningless depths of kilometres).
     float max_depth_m = 0.0f;
+    /// Extract the left and the right image at once, the right on a second thread (each image has
+    /// its own extractor, so the keypoints are the same either way; off: one after the other).
+    bool parallel_extraction = true;
 };
 
 /// One stereo frame: left keypoints with descriptors and, where a stereo match was found, the

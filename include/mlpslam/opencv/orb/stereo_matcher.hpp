@@ -6,6 +6,7 @@
 /// SADs far above the median). Part of mlpslam::opencv.
 
 #include <mlpslam/camera.hpp>
+#include <mlpslam/statistics.hpp>
 #include <mlpslam/opencv/orb/frame.hpp>
 #include <mlpslam/opencv/orb/hamming.hpp>
 
@@ -21,19 +22,6 @@
 #include <vector>
 
 namespace mlpslam::opencv {
-namespace detail {
-
-/// The upper median of `v` (element n/2 in order; reorders it); 0 for an empty one. The SAD
-/// rejection threshold is defined on it.
-[[nodiscard]] inline int upper_median_in_place(std::vector<int>& v) {
-    if (v.empty()) return 0;
-    auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-    std::nth_element(v.begin(), mid, v.end());
-    return *mid;
-}
-
-}  // namespace detail
-
 /// Matches the left keypoints of a frame to the right image's keypoints. Keeps its scratch
 /// between calls; not thread-safe.
 class StereoRowMatcher {
@@ -135,7 +123,7 @@ public:
         // Reject the matches whose SAD is far above the median.
         sad_values_.clear();
         for (const auto& [v, i] : sad_of_) sad_values_.push_back(v);
-        const double threshold = 1.5 * 1.4 * detail::upper_median_in_place(sad_values_);
+        const double threshold = 1.5 * 1.4 * upper_median_in_place(std::span<int>(sad_values_));
         for (const auto& [v, i] : sad_of_)
             if (v > threshold) {
                 frame.right_u[static_cast<std::size_t>(i)] = std::numeric_limits<float>::quiet_NaN();
