@@ -8,7 +8,7 @@
 split.json (written by classify-eval --split-out) names the CSV files, the 0-based data rows of the
 training, validation and test parts and the feature transform (per feature: log1p or raw). This
 script reads the same rows, applies the same transform and z-score (training mean and population
-std) and trains, for each torch seed, the network mlpslam's trainer (include/mlpslam/trainer.hpp)
+std) and trains, for each torch seed, the network mlpslam's trainer (include/mlpslam/mlp/trainer.hpp)
 trains: Linear-ReLU-...-Linear(2) in float32, He normal N(0, 2/in) weights for the ReLU layers,
 Xavier normal N(0, 2/(in+out)) for the output layer, zero biases; Adam (betas 0.9/0.999, eps 1e-8),
 mean cross-entropy per mini-batch, the training order reshuffled every epoch, the last batch of an
@@ -93,7 +93,7 @@ class MlpslamRng:
             values[i - 1], values[j] = values[j], values[i - 1]
 
 
-# mlpslam's TrainerConfig presets (include/mlpslam/trainer.hpp)
+# mlpslam's TrainerConfig presets (include/mlpslam/mlp/trainer.hpp)
 PRESETS = {
     "default": {"lr": 1e-3, "batch": 128, "epochs": 80, "milestones": [50, 70], "gamma": 0.1},
     "paper": {"lr": 0.1, "batch": 8, "epochs": 150, "milestones": [50, 100], "gamma": 0.1},

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Write an mlpslam MLP weights file (format 'mlpslam-mlp 1', see include/mlpslam/mlp_io.hpp)
+"""Write an mlpslam MLP weights file (format 'mlpslam-mlp 1', see include/mlpslam/mlp/io.hpp)
 from a PyTorch nn.Sequential of Linear and ReLU layers.
 
 Run with Debian's interpreter, which has python3-torch:

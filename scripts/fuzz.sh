@@ -14,7 +14,7 @@ cmake -S fuzz -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER
 cmake --build "$build" -j "${MLPSLAM_FUZZ_JOBS:-2}"
 harnesses=("$@")
 if ((${#harnesses[@]} == 0)); then
-  for src in fuzz/*.cpp; do harnesses+=("$(basename "$src" .cpp)"); done
+  for src in fuzz/fuzz_*.cpp; do h=$(basename "$src" .cpp); harnesses+=("${h#fuzz_}"); done
 fi
 mkdir -p fuzz/crashes "$build/logs"
 failed=()

@@ -23,7 +23,7 @@ MODULES = [("extraction", "extraction"), ("stereo_matching", "stereo matching"),
            ("filter_overhead", "filter overhead (DFM + errors + context + classifier + fine pose)"),
            ("tracking", "tracking step (all but local BA)"), ("local_ba", "local BA (per frame)"),
            ("total", "total")]
-# Measured outside this script (design.md section 8 and the local-map issue): ORB-SLAM2 stereo on
+# Measured outside this script (docs/local_map.md and ../shared/peers/README.md): ORB-SLAM2 stereo on
 # the shared drive, median ATE over runs, keypoints in the chosen tracklet boxes deleted.
 ORB_SLAM2_REFERENCE = [
     ("ORB-SLAM2 stereo, unmodified (5 runs, median and range)", "0.072 (0.063-0.078)"),
