@@ -2,6 +2,7 @@
 // and relative motions between them stay finite.
 #include "fuzz_common.hpp"
 
+#include <mlpslam/eval/trajectory.hpp>
 #include <mlpslam/io/trajectory_files.hpp>
 #include <mlpslam/limits.hpp>
 
