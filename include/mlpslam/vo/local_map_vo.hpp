@@ -9,7 +9,6 @@
 
 #include <mlpslam/map/bundle_window.hpp>
 #include <mlpslam/map/tracker.hpp>
-#include <mlpslam/pipeline/modes.hpp>
 #include <mlpslam/types.hpp>
 #include <mlpslam/vo/stereo_vo.hpp>
 
