@@ -68,7 +68,10 @@ public:
             poses_.push_back(RigidMotion::identity());
             result_.tracked = true;
         } else {
-            const bool by_projection = match(current, false);
+            // No motion model before the first tracked pair: the identity prior would find only
+            // the far points (near ones move beyond the search window) and pull the translation to
+            // zero (docs/local_map.md, "the first frames"), so the first pair matches by descriptor.
+            const bool by_projection = match(current, !motion_model_);
             const FrameReport* report = &run_pipeline(boxes, box_is_moving);
             if (by_projection && !report->fine.ok) {
                 match(current, true);
@@ -80,6 +83,7 @@ public:
             // A failed frame goes on from the motion model; the runner reports it.
             const RigidMotion current_from_previous = result_.tracked ? frame_.fine_motion : velocity_;
             velocity_ = current_from_previous;
+            motion_model_ = motion_model_ || result_.tracked;
             poses_.push_back(poses_.back() * current_from_previous.inverse());
         }
         previous_ = std::move(current);
@@ -168,6 +172,7 @@ private:
     std::vector<std::pair<int, int>> pairs_;
     FrameData frame_;
     RigidMotion velocity_ = RigidMotion::identity();
+    bool motion_model_ = false;  ///< velocity_ was measured (a frame pair was tracked)
     std::vector<RigidMotion> poses_;
     StereoVoFrame result_;
 };
