@@ -129,3 +129,30 @@ TEST_CASE("LocalMapVo on a simulated junction: tracks, movers never become map p
     CHECK(e.ate_rmse_m < 0.02);
     fs::remove_all(root);
 }
+
+TEST_CASE("LocalMapVo: the first frame pair is matched without a motion prior, so near points fix its translation",
+          "[localmap][sim]") {
+    // The parked street of seed 3: at 10 m/s the near parked cars move beyond the projection
+    // search window of an identity prior; matched through it, the first step came out 0.6 m short
+    // (docs/local_map.md, "the first frames").
+    const fs::path root = fs::temp_directory_path() / "mlpslam_test_local_map_vo_first";
+    fs::remove_all(root);
+    sim::SimConfig config;
+    config.scenario = sim::Scenario::Parked, config.seed = 3, config.frames = 4;
+    sim::StereoSimulator simulator(config);
+    (void)kitti::write_simulated_sequence(simulator, root, "00");
+    const vo::StereoSequence s = vo::odometry_sequence(root, "00");
+    auto vo = make_vo(s.camera, FilterMode::None);
+    vo::RunOptions options;
+    options.score_labels = false;
+    const vo::SequenceRun run = vo::run_sequence(s, vo, options);
+    REQUIRE(run.poses.size() == 4);
+    CHECK(run.frames[1].descriptor_fallback);  // the first pair: by descriptor
+    for (std::size_t t = 1; t < 4; ++t) {
+        const Eigen::Vector3d step = (run.poses[t - 1].inverse() * run.poses[t]).translation;
+        const Eigen::Vector3d truth = (s.ground_truth[t - 1].inverse() * s.ground_truth[t]).translation;
+        INFO("frame " << t << ": step " << step.transpose() << ", truth " << truth.transpose());
+        CHECK((step - truth).norm() < 0.03);
+    }
+    fs::remove_all(root);
+}

@@ -11,13 +11,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <vector>
 
 namespace mlpslam::sim {
 
 /// A rigid object's motion: it travels `speed_mps` between `start_s` and `start_s + duration_s`
-/// and stands still before and after.
+/// and stands still before and after; or, with a `profile`, it travels the profile's distance
+/// (stop-and-go traffic that follows the ego's speed).
 struct Trajectory {
     enum class Kind : std::uint8_t {
         AlongRoad,  ///< at lateral offset `lateral_m`, arc length s0 + direction * distance
@@ -31,13 +33,30 @@ struct Trajectory {
     double speed_mps = 0;
     double start_s = 0;      ///< time the object starts moving
     double duration_s = 1e12;  ///< how long it moves
+    /// Distance travelled at the times 0, kProfileStepS, 2 kProfileStepS, ... (non-decreasing;
+    /// linear in between, constant after the last); when set it replaces speed, start and duration.
+    std::shared_ptr<const std::vector<double>> profile;
+    static constexpr double kProfileStepS = 0.1;
+    /// Slowest profile speed that counts as moving, m/s (a creeping queue moves, a parked car does not).
+    static constexpr double kProfileMovingMps = 0.05;
 
     /// Distance travelled at time t.
     [[nodiscard]] double distance_m(double t) const noexcept {
+        if (profile && !profile->empty()) {
+            const auto& p = *profile;
+            const double f = std::max(0.0, t) / kProfileStepS;
+            const auto i = static_cast<std::size_t>(f);
+            if (i + 1 >= p.size()) return p.back();
+            return p[i] + (f - static_cast<double>(i)) * (p[i + 1] - p[i]);
+        }
         return speed_mps * std::clamp(t - start_s, 0.0, duration_s);
     }
     /// True when the object moves at time t.
     [[nodiscard]] bool moving_at(double t) const noexcept {
+        if (profile && !profile->empty()) {
+            const double h = 0.5 * kProfileStepS;
+            return distance_m(t + h) - distance_m(t - h) > kProfileMovingMps * (t - h < 0 ? t + h : 2 * h);
+        }
         return speed_mps > 0 && t >= start_s && t < start_s + duration_s;
     }
     /// T_{world<-object} at time t (object x forward, z up, origin at the bottom-face centre).

@@ -105,7 +105,7 @@ struct ObjectModel {
 };
 
 /// Builds the model of a class with the given size: cars and vans as a body and a glass cabin;
-/// buses and trams as one box with a window band; pedestrians as legs, torso and head; cyclists
+/// buses and trams as one box with a window band; trucks as a cab and a cargo box; pedestrians as legs, torso and head; cyclists
 /// as a bicycle, a rider and a head. `rng` picks tones and texture offsets.
 [[nodiscard]] inline ObjectModel make_object_model(ObjectClass c, double length_m, double width_m, double height_m,
                                                    Rng& rng) {
@@ -132,7 +132,16 @@ struct ObjectModel {
             add_box(o.parts, {-0.25, -0.22, 0.95}, {0.2, 0.22, 0.86 * h}, Material::Cloth, tex, gain, bias);
             add_box(o.parts, {-0.1, -0.1, 0.86 * h}, {0.1, 0.1, h}, Material::Bark, tex, 1.3f, 40.0f);
             break;
-        default: {  // Car, Van, Truck, Misc
+        case ObjectClass::Truck: {  // a cab (body and windscreen) and a cargo box, 2.2 m of cab
+            const double cab = std::min(2.2, 0.4 * length_m);
+            add_box(o.parts, {l - cab, -w, 0.3}, {l, w, 0.55 * h}, Material::CarBody, tex, gain, bias);
+            add_box(o.parts, {l - cab + 0.2, -0.95 * w, 0.55 * h}, {l, 0.95 * w, 0.8 * h}, Material::Glass, tex, 1.0f, 0.0f);
+            add_box(o.parts, {-l, -w, 0.3}, {l - cab - 0.2, w, h}, Material::CarBody, tex + Eigen::Vector2f(3.0f, 1.0f),
+                    0.85f * gain, bias + 15.0f);
+            add_box(o.parts, {-l + 0.3, -w + 0.2, 0.0}, {l - 0.3, w - 0.2, 0.3}, Material::Glass, tex, 0.35f, 0.0f);
+            break;
+        }
+        default: {  // Car, Van, Misc
             const double body_top = (c == ObjectClass::Car ? 0.55 : 0.6) * h;
             add_box(o.parts, {-l, -w, 0.15}, {l, w, body_top}, Material::CarBody, tex, gain, bias);
             add_box(o.parts, {-l + 0.3, -w + 0.2, 0.0}, {l - 0.3, w - 0.2, 0.15}, Material::Glass, tex, 0.35f, 0.0f);

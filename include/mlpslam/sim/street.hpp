@@ -23,6 +23,10 @@ struct StreetLayout {
     double sidewalk_m = 3.0;
     double setback_m = 0.5;    ///< mean distance from the sidewalk's outer edge to the facades
     double cross_half_width_m = 4.5;  ///< half width of a cross road's carriageway
+    bool plain_facades = false;  ///< every facade plain render (Material::Render): little texture behind the kerb
+    double tree_share = 0.65;    ///< share of the sidewalk's trees and poles that are trees
+    double sidewalk_gap_scale = 1.0;  ///< scales the gaps between trees and poles (2: half as many)
+    double wall_m = 0.0;         ///< height of a plain low wall along the sidewalk's outer edge (0: none)
     /// Half width of the carriageway (lanes and parking).
     [[nodiscard]] double half_width_m() const noexcept { return lanes_per_direction * lane_width_m + parking_m; }
 };
@@ -168,7 +172,8 @@ inline std::vector<std::pair<double, double>> outside_junctions(double s, double
                 detail::wall(out, road.point(sk, side * W), road.point(sk, side * (W + 60.0)), 0.0, kerb,
                              road.point(j, 0) - road.point(sk, 0), Material::Kerb, 0.0f, 1.0f, 0.0f);
                 const double sf = j + edge * (wc_total + 0.5);
-                const Material m = rng.uniform() < 0.5 ? Material::Brick : Material::Plaster;
+                const Material drawn = rng.uniform() < 0.5 ? Material::Brick : Material::Plaster;
+                const Material m = lay.plain_facades ? Material::Render : drawn;
                 detail::wall(out, road.point(sf, side * (W + sw + 1.0)), road.point(sf, side * (W + 60.0)), 0.0,
                              rng.uniform(7, 16), road.point(j, 0) - road.point(sf, 0), m, static_cast<float>(rng.uniform(0, 6.4)),
                              static_cast<float>(rng.uniform(0.7, 1.2)), static_cast<float>(rng.uniform(-20, 20)));
@@ -191,8 +196,9 @@ inline std::vector<std::pair<double, double>> outside_junctions(double s, double
             for (double j : junctions)
                 if (j - wc_total - 1.0 > s && j - wc_total - 1.0 < e) e = j - wc_total - 1.0;
             const int kind = static_cast<int>(rng.uniform_index(5));
-            const Material m = kind < 2 ? Material::Brick : (kind < 4 ? Material::Plaster : Material::Shopfront);
-            const double h = m == Material::Shopfront ? rng.uniform(4.5, 6.2) : rng.uniform(6, 18);
+            const Material drawn = kind < 2 ? Material::Brick : (kind < 4 ? Material::Plaster : Material::Shopfront);
+            const double h = drawn == Material::Shopfront ? rng.uniform(4.5, 6.2) : rng.uniform(6, 18);
+            const Material m = lay.plain_facades ? Material::Render : drawn;
             const double d = side * (W + sw + lay.setback_m * rng.uniform(0.2, 1.8));
             const float gain = static_cast<float>(rng.uniform(0.65, 1.25)), bias = static_cast<float>(rng.uniform(-20, 20));
             const float off = static_cast<float>(rng.uniform(0, 6.4));
@@ -204,14 +210,19 @@ inline std::vector<std::pair<double, double>> outside_junctions(double s, double
             s = e + (rng.uniform() < 0.2 ? rng.uniform(3, 9) : 0.0);
         }
     }
+    // A plain low wall along the sidewalks' outer edges (gaps at the junctions).
+    if (lay.wall_m > 0)
+        for (double side : {-1.0, 1.0})
+            for (const auto& [a, b] : detail::outside_junctions(0.0, length_m, junctions, wc_total + 0.5))
+                facade(w, road, a, b, side * (W + sw), kerb, lay.wall_m, Material::Render, 0.0f, 0.8f, 0.0f);
     // Trees and lamp poles with signs on the sidewalks.
     for (double side : {-1.0, 1.0}) {
-        for (double s = rng.uniform(2, 10); s < length_m; s += rng.uniform(9, 22)) {
+        for (double s = rng.uniform(2, 10); s < length_m; s += lay.sidewalk_gap_scale * rng.uniform(9, 22)) {
             if (near_junction(junctions, s, wc_total, 1.5)) continue;
             const Eigen::Vector3d base = road.point(s, side * (W + 0.6), kerb);
             const Eigen::Vector2f tex(static_cast<float>(rng.uniform(0, 4)), static_cast<float>(rng.uniform(0, 4)));
             auto& out = w.at(s);
-            if (rng.uniform() < 0.65) {
+            if (rng.uniform() < lay.tree_share) {
                 const double trunk = rng.uniform(2.2, 3.0), crown = rng.uniform(2.2, 3.6);
                 add_box(out, base + Eigen::Vector3d(-0.17, -0.17, 0), base + Eigen::Vector3d(0.17, 0.17, trunk), Material::Bark, tex, 1.0f, 0.0f);
                 add_box(out, base + Eigen::Vector3d(-0.5 * crown, -0.5 * crown, trunk),

@@ -19,7 +19,9 @@ namespace mlpslam::sim {
 
 /// Surface materials of the simulated street.
 enum class Material : std::uint8_t {
-    Asphalt, Paving, Marking, Kerb, Brick, Plaster, Shopfront, CarBody, Glass, Foliage, Bark, Cloth, Metal, Count
+    Asphalt, Paving, Marking, Kerb, Brick, Plaster, Shopfront, CarBody, Glass, Foliage, Bark, Cloth, Metal,
+    Render,  ///< plain rendered wall: faint noise, no windows (a facade that gives a tracker little)
+    Count
 };
 
 inline constexpr int kMaterialCount = static_cast<int>(Material::Count);
@@ -30,7 +32,7 @@ inline constexpr int kTileLevels = kTileBits - 2;  ///< mip levels 0..5 (256 .. 
 /// Metres covered by one tile of `m` (its period on the surface).
 [[nodiscard]] constexpr float tile_metres(Material m) noexcept {
     constexpr std::array<float, kMaterialCount> metres{4.0f, 2.0f, 2.0f, 2.0f, 6.4f, 6.4f, 6.4f,
-                                                       4.0f, 2.0f, 2.0f, 1.0f, 1.0f, 6.4f};
+                                                       4.0f, 2.0f, 2.0f, 1.0f, 1.0f, 6.4f, 6.4f};
     return metres[static_cast<std::size_t>(m)];
 }
 
@@ -294,6 +296,11 @@ public:
                     for (int k = 0; k < 4; ++k) fill_rect(t, k * 60, 44, 5, 60, 200.0f);  // window pillars
                     add_blobs(t, rng, 50, 3.0f, 14.0f, 60.0f);
                     fill_rect(t, 0, 12, kTileSize, 4, 60.0f);  // trim line
+                    break;
+                case Material::Render:
+                    std::fill(t.begin(), t.end(), 170.0f);
+                    add_octaves(t, rng, 2, 6.0f, 0.6f);
+                    add_blobs(t, rng, 12, 10.0f, 30.0f, 6.0f);
                     break;
                 case Material::Count: break;
             }
