@@ -41,22 +41,29 @@ TEST_CASE("the embedded default model is data/models/default.txt", "[demo][model
 TEST_CASE("mlpslam demo runs on short sequences and writes its files", "[demo][cli]") {
     const auto dir = scratch("mlpslam_test_demo");
     std::string out, err;
-    REQUIRE(run_cli({"demo", "--frames", "12", "--features", "1000", "--out-dir", (dir / "out").string(), "--json"}, out,
-                    err) == 0);
+    REQUIRE(run_cli({"demo", "--frames", "12", "--seeds", "1", "--features", "1000", "--out-dir", (dir / "out").string(),
+                     "--json"},
+                    out, err) == 0);
     INFO(err);
     const auto j = nlohmann::json::parse(out);
-    REQUIRE(j["runs"].size() == 6);
+    REQUIRE(j["runs"].size() == 8);  // two scenarios, one seed, four modes
+    REQUIRE(j["summary"].size() == 8);
+    for (const auto& s : j["summary"]) {
+        CHECK(s["runs"] == 1);
+        CHECK(s["median_ate_m"] == s["min_ate_m"]);
+    }
     for (const auto& r : j["runs"]) {
         CHECK(r["frames"] == 12);
         CHECK(r["ate_rmse_m"].get<double>() >= 0.0);
         CHECK(r["ate_rmse_m"].get<double>() < 1.0);  // 1.2 s of driving: a lost track would be metres off
         CHECK(r.contains("live_labels"));
     }
-    CHECK(j["runs"][0]["sequence"] == "parked");
+    CHECK(j["runs"][0]["sequence"] == "jam_s1");
     CHECK(j["runs"][0]["mode"] == "none");
-    CHECK(j["runs"][5]["sequence"] == "junction");
-    CHECK(j["runs"][5]["mode"] == "full");
-    CHECK(j["runs"][5]["live_labels"]["candidates"]["points"].get<std::size_t>() > 0);
+    CHECK(j["runs"][7]["sequence"] == "depot_s1");
+    CHECK(j["runs"][7]["scenario"] == "depot");
+    CHECK(j["runs"][7]["mode"] == "full");
+    CHECK(j["runs"][7]["live_labels"]["candidates"]["points"].get<std::size_t>() > 0);
     CHECK(j["data_dir"].is_null());
     const cv::Mat plot = cv::imread(j["trajectory_plot"].get<std::string>(), cv::IMREAD_COLOR);
     CHECK(plot.cols == 2 * 640);
@@ -72,16 +79,17 @@ TEST_CASE("mlpslam demo runs on short sequences and writes its files", "[demo][c
     CHECK(files == 2);
 
     // --data-dir keeps the sequences where asked; the text table names every run
-    REQUIRE(run_cli({"demo", "--frames", "10", "--features", "500", "--out-dir", (dir / "out2").string(), "--data-dir",
-                     (dir / "data").string()},
+    REQUIRE(run_cli({"demo", "--frames", "10", "--seeds", "2", "--features", "500", "--out-dir", (dir / "out2").string(),
+                     "--data-dir", (dir / "data").string()},
                     out, err) == 0);
-    CHECK(fs::exists(dir / "data" / "sequences" / "parked" / "image_0" / "000009.png"));
-    CHECK(fs::exists(dir / "data" / "poses" / "junction.txt"));
-    CHECK(out.find("| junction | boxdrop |") != std::string::npos);
+    CHECK(fs::exists(dir / "data" / "sequences" / "jam_s2" / "image_0" / "000009.png"));
+    CHECK(fs::exists(dir / "data" / "poses" / "depot_s1.txt"));
+    CHECK(out.find("| depot_s2 | boxdrop |") != std::string::npos);
+    CHECK(out.find("| depot | boxdrop | 2 |") != std::string::npos);  // the summary over the two seeds
     CHECK(out.find("trajectory plot: ") != std::string::npos);
     CHECK(out.find("simulated sequences: ") != std::string::npos);
     // run without --model: mode full takes the embedded default model
-    REQUIRE(run_cli({"run", "--kitti-odom", (dir / "data").string(), "--seq", "junction", "--mode", "full", "--features",
+    REQUIRE(run_cli({"run", "--kitti-odom", (dir / "data").string(), "--seq", "depot_s1", "--mode", "full", "--features",
                      "500", "--out", (dir / "t.txt").string(), "--json"},
                     out, err) == 0);
     CHECK(nlohmann::json::parse(out)["frames"] == 10);
@@ -96,9 +104,11 @@ TEST_CASE("run_demo refuses what it cannot run", "[demo]") {
     c.modes = {FilterMode::Cfp};
     CHECK_THROWS_AS(vo::run_demo(c), InvalidArgument);
     c.modes = {FilterMode::None};
-    c.sequences = {{sim::Scenario::Parked, 1, 10}, {sim::Scenario::Parked, 2, 10}};
+    c.sequences = {{sim::Scenario::Parked, {1}, 10}, {sim::Scenario::Parked, {2}, 10}};
     CHECK_THROWS_AS(vo::run_demo(c), InvalidArgument);
-    c.sequences = {{sim::Scenario::Parked, 1, 10}};
+    c.sequences = {{sim::Scenario::Parked, {}, 10}};  // no seed
+    CHECK_THROWS_AS(vo::run_demo(c), InvalidArgument);
+    c.sequences = {{sim::Scenario::Parked, {1}, 10}};
     c.figure_sequence = 1;
     CHECK_THROWS_AS(vo::run_demo(c), InvalidArgument);
     c.figure_sequence = 0;
