@@ -1,0 +1,124 @@
+#pragma once
+/// @file opencv/box_plot.hpp
+/// Box plots drawn with OpenCV alone, in the style of plot.hpp: one panel per scenario, one box
+/// per mode (the median as a thick line, the quartiles as the box, whiskers to the minimum and
+/// maximum, every replicate as a dot), a y axis from 0 with a grid, the mode names under the
+/// boxes and a title. What `mlpslam suite report` writes. Part of mlpslam::opencv.
+
+#include <mlpslam/error.hpp>
+#include <mlpslam/opencv/plot.hpp>
+#include <mlpslam/statistics.hpp>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace mlpslam::opencv {
+
+/// One box: its name under the axis, its colour (BGR) and one value per replicate (NaN and
+/// infinities are left out).
+struct BoxSeries {
+    std::string label;
+    cv::Scalar colour{0, 0, 0};
+    std::vector<double> values;
+};
+
+/// One panel: a title, the y axis's name and its boxes, left to right.
+struct BoxPanel {
+    std::string title;
+    std::string y_label = "ATE RMSE (m)";
+    std::vector<BoxSeries> boxes;
+};
+
+/// The width box_plot_width gives a panel of `boxes` boxes: 84 px a box plus the margins, at least 360.
+[[nodiscard]] inline int box_plot_width(std::size_t boxes) {
+    return std::max(360, 72 + 84 * static_cast<int>(std::min<std::size_t>(boxes, 200)));
+}
+
+/// Draws the panels side by side, each `panel_width` x `panel_height` pixels, on white.
+/// @throws InvalidArgument for no panel or a panel smaller than 200 x 200.
+[[nodiscard]] inline cv::Mat draw_box_plots(std::span<const BoxPanel> panels, int panel_width, int panel_height = 420) {
+    if (panels.empty()) throw InvalidArgument("draw_box_plots: no panel");
+    if (panel_width < 200 || panel_height < 200) throw InvalidArgument("draw_box_plots: panels below 200 x 200 pixels");
+    cv::Mat out(panel_height, panel_width * static_cast<int>(panels.size()), CV_8UC3, cv::Scalar(255, 255, 255));
+    const int left = 56, right = 16, top = 40, bottom = 44;
+    const cv::Scalar grid(225, 225, 225), ink(60, 60, 60), black(0, 0, 0);
+    char text[64];
+    for (std::size_t p = 0; p < panels.size(); ++p) {
+        const BoxPanel& panel = panels[p];
+        const int x0 = static_cast<int>(p) * panel_width;
+        double y_max = 0.0;
+        for (const BoxSeries& b : panel.boxes)
+            for (double v : b.values)
+                if (std::isfinite(v)) y_max = std::max(y_max, v);
+        if (!(y_max > 0.0)) y_max = 1.0;
+        y_max *= 1.08;
+        const double w = panel_width - left - right, h = panel_height - top - bottom;
+        auto y_px = [&](double y) { return static_cast<int>(std::lround(top + h - std::max(y, 0.0) / y_max * h)); };
+        const double step = detail::nice_step(y_max, 6.0);
+        for (double y = 0; y <= y_max + 1e-12; y += step) {
+            const int v = y_px(y);
+            cv::line(out, {x0 + left, v}, {x0 + panel_width - right, v}, grid, 1);
+            std::snprintf(text, sizeof text, "%g", y);
+            cv::putText(out, text, {x0 + 4, v + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
+        }
+        cv::rectangle(out, cv::Point(x0 + left, top), cv::Point(x0 + panel_width - right, top + static_cast<int>(h)), ink, 1);
+        cv::putText(out, panel.title, {x0 + left, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, black, 1, cv::LINE_AA);
+        cv::putText(out, panel.y_label, {x0 + left + 4, top + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
+        const std::size_t n = std::max<std::size_t>(panel.boxes.size(), 1);
+        const double slot = w / static_cast<double>(n);
+        const int half = static_cast<int>(std::clamp(0.3 * slot, 4.0, 30.0));
+        for (std::size_t k = 0; k < panel.boxes.size(); ++k) {
+            const BoxSeries& b = panel.boxes[k];
+            const int cx = static_cast<int>(std::lround(x0 + left + (static_cast<double>(k) + 0.5) * slot));
+            // the name under the axis, centred on the box
+            int baseline = 0;
+            const cv::Size size = cv::getTextSize(b.label, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &baseline);
+            cv::putText(out, b.label, {cx - size.width / 2, panel_height - bottom + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                        black, 1, cv::LINE_AA);
+            std::vector<double> v;
+            for (double x : b.values)
+                if (std::isfinite(x)) v.push_back(x);
+            if (v.empty()) {
+                cv::putText(out, "no runs", {cx - 24, top + static_cast<int>(h) - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.4, ink,
+                            1, cv::LINE_AA);
+                continue;
+            }
+            const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+            const double vmin = *lo, vmax = *hi;
+            std::vector<double> work = v;
+            const double q1 = quantile_in_place(std::span<double>(work), 0.25);
+            const double q3 = quantile_in_place(std::span<double>(work), 0.75);
+            const double med = median_in_place(std::span<double>(work));
+            // whiskers to min and max with caps, the quartile box (light fill), the median
+            cv::line(out, {cx, y_px(vmax)}, {cx, y_px(q3)}, b.colour, 1, cv::LINE_AA);
+            cv::line(out, {cx, y_px(q1)}, {cx, y_px(vmin)}, b.colour, 1, cv::LINE_AA);
+            cv::line(out, {cx - half / 2, y_px(vmax)}, {cx + half / 2, y_px(vmax)}, b.colour, 1, cv::LINE_AA);
+            cv::line(out, {cx - half / 2, y_px(vmin)}, {cx + half / 2, y_px(vmin)}, b.colour, 1, cv::LINE_AA);
+            const cv::Scalar fill = 0.25 * b.colour + 0.75 * cv::Scalar(255, 255, 255);
+            cv::rectangle(out, cv::Point(cx - half, y_px(q3)), cv::Point(cx + half, y_px(q1)), fill, cv::FILLED);
+            cv::rectangle(out, cv::Point(cx - half, y_px(q3)), cv::Point(cx + half, y_px(q1)), b.colour, 1);
+            cv::line(out, {cx - half, y_px(med)}, {cx + half, y_px(med)}, b.colour, 3);
+            // every replicate, spread across the box in a fixed pattern so equal values stay visible
+            for (std::size_t i = 0; i < b.values.size(); ++i) {
+                if (!std::isfinite(b.values[i])) continue;
+                const double spread = b.values.size() > 1 ? static_cast<double>(i) / static_cast<double>(b.values.size() - 1) - 0.5 : 0.0;
+                const int u = cx + static_cast<int>(std::lround(spread * 1.2 * half));
+                cv::circle(out, {u, y_px(b.values[i])}, 3, black, cv::FILLED, cv::LINE_AA);
+            }
+            std::snprintf(text, sizeof text, "%.3g", med);
+            const cv::Size ts = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, 0.35, 1, &baseline);
+            cv::putText(out, text, {cx - ts.width / 2, std::max(top + 28, y_px(vmax) - 6)}, cv::FONT_HERSHEY_SIMPLEX,
+                        0.35, ink, 1, cv::LINE_AA);
+        }
+    }
+    return out;
+}
+
+}  // namespace mlpslam::opencv
