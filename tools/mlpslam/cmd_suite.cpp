@@ -228,10 +228,10 @@ void run_report(Context& context, const SuiteOptions& o) {
     std::string what;
     if (!failed.empty()) {
         what = std::to_string(failed.size()) + " purpose check" + (failed.size() == 1 ? "" : "s") + " failed:";
-        for (const eval::SuiteCheck* c : failed) what += " " + c->entry + " " + c->name + ";";
+        for (std::size_t i = 0; i < failed.size(); ++i) what += (i ? ", " : " ") + failed[i]->entry + " " + failed[i]->name;
     }
     if (!missing.empty()) {
-        what += (what.empty() ? "" : " ") + std::to_string(missing.size()) + " of " + std::to_string(spec.run_count()) +
+        what += (what.empty() ? "" : "; ") + std::to_string(missing.size()) + " of " + std::to_string(spec.run_count()) +
                 " runs missing:";
         for (std::size_t i = 0; i < missing.size() && i < 10; ++i) what += "\n  " + missing[i];
         if (missing.size() > 10) what += "\n  ... (" + std::to_string(missing.size() - 10) + " more in the report)";

@@ -58,7 +58,7 @@ struct BoxPanel {
             for (double v : b.values)
                 if (std::isfinite(v)) y_max = std::max(y_max, v);
         if (!(y_max > 0.0)) y_max = 1.0;
-        y_max *= 1.08;
+        y_max *= 1.15;  // room for the median's value above the highest whisker
         const double w = panel_width - left - right, h = panel_height - top - bottom;
         auto y_px = [&](double y) { return static_cast<int>(std::lround(top + h - std::max(y, 0.0) / y_max * h)); };
         const double step = detail::nice_step(y_max, 6.0);
@@ -69,8 +69,14 @@ struct BoxPanel {
             cv::putText(out, text, {x0 + 4, v + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
         }
         cv::rectangle(out, cv::Point(x0 + left, top), cv::Point(x0 + panel_width - right, top + static_cast<int>(h)), ink, 1);
-        cv::putText(out, panel.title, {x0 + left, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, black, 1, cv::LINE_AA);
-        cv::putText(out, panel.y_label, {x0 + left + 4, top + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
+        // the title, shrunk to fit the panel; the y axis's name above its numbers
+        int baseline = 0;
+        double title_scale = 0.55;
+        while (title_scale > 0.3 &&
+               cv::getTextSize(panel.title, cv::FONT_HERSHEY_SIMPLEX, title_scale, 1, &baseline).width > panel_width - left - 8)
+            title_scale -= 0.05;
+        cv::putText(out, panel.title, {x0 + left, 20}, cv::FONT_HERSHEY_SIMPLEX, title_scale, black, 1, cv::LINE_AA);
+        cv::putText(out, panel.y_label, {x0 + 6, top - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
         const std::size_t n = std::max<std::size_t>(panel.boxes.size(), 1);
         const double slot = w / static_cast<double>(n);
         const int half = static_cast<int>(std::clamp(0.3 * slot, 4.0, 30.0));
@@ -78,7 +84,6 @@ struct BoxPanel {
             const BoxSeries& b = panel.boxes[k];
             const int cx = static_cast<int>(std::lround(x0 + left + (static_cast<double>(k) + 0.5) * slot));
             // the name under the axis, centred on the box
-            int baseline = 0;
             const cv::Size size = cv::getTextSize(b.label, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &baseline);
             cv::putText(out, b.label, {cx - size.width / 2, panel_height - bottom + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
                         black, 1, cv::LINE_AA);
@@ -114,7 +119,7 @@ struct BoxPanel {
             }
             std::snprintf(text, sizeof text, "%.3g", med);
             const cv::Size ts = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, 0.35, 1, &baseline);
-            cv::putText(out, text, {cx - ts.width / 2, std::max(top + 28, y_px(vmax) - 6)}, cv::FONT_HERSHEY_SIMPLEX,
+            cv::putText(out, text, {cx - ts.width / 2, std::max(top + 12, y_px(vmax) - 7)}, cv::FONT_HERSHEY_SIMPLEX,
                         0.35, ink, 1, cv::LINE_AA);
         }
     }

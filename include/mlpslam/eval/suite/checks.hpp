@@ -180,12 +180,13 @@ namespace detail {
             std::string base_name = has_none ? "none" : "boxdrop";
             if (has_none && has_boxdrop) {
                 if (std::isnan(boxdrop) && !std::isnan(none)) base = boxdrop, base_name = "boxdrop";
-                if (!std::isnan(none) && !std::isnan(boxdrop)) base = std::fmin(none, boxdrop), base_name = boxdrop < none ? "boxdrop" : "none";
+                if (!std::isnan(none) && !std::isnan(boxdrop))
+                    base = std::fmin(none, boxdrop), base_name = boxdrop < none ? "boxdrop" : "none";
             }
             out.push_back(ratio_check(s, "full-vs-baselines", SuiteCheckKind::Target, "full", full, base_name, base,
                                       t.full_vs_baselines, false,
-                                      "full is as good as the better of no filter and dropping every box.",
-                                      "full is worse than the better of no filter and dropping every box."));
+                                      "full is as good as the better baseline (" + base_name + ").",
+                                      "full is worse than the better baseline (" + base_name + ")."));
         }
         if (e.purpose == SuitePurpose::MoversHurt) {
             if (has_oracle)
