@@ -39,7 +39,10 @@ struct SuiteReportOptions {
         while (j + 1 < r.size() && r[j + 1] == r[j] + 1) ++j;
         if (!out.empty()) out += ',';
         out += std::to_string(r[i]);
-        if (j > i) out += (j == i + 1 ? "," : "-") + std::to_string(r[j]);
+        if (j > i) {  // two appends: GCC 12 misreports "literal" + string&& under -Wstringop-overflow
+            out += j == i + 1 ? ',' : '-';
+            out += std::to_string(r[j]);
+        }
         i = j + 1;
     }
     return out;
