@@ -179,7 +179,7 @@ namespace detail {
             double base = has_none ? none : boxdrop;
             std::string base_name = has_none ? "none" : "boxdrop";
             if (has_none && has_boxdrop) {
-                if (std::isnan(boxdrop) && !std::isnan(none)) base = boxdrop, base_name = "boxdrop";
+                if (std::isnan(none) && !std::isnan(boxdrop)) base = boxdrop, base_name = "boxdrop";
                 if (!std::isnan(none) && !std::isnan(boxdrop))
                     base = std::fmin(none, boxdrop), base_name = boxdrop < none ? "boxdrop" : "none";
             }
