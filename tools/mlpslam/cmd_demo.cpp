@@ -30,7 +30,7 @@ struct DemoOptions {
     std::string out_dir = "mlpslam-demo";
     std::string data_dir;
     std::string model;
-    std::size_t frames = 80;
+    std::size_t frames = 100;
     std::size_t seeds = 3;
     int features = 2000;
     bool keep = false;

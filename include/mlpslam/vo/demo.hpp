@@ -40,14 +40,14 @@ namespace mlpslam::vo {
 struct DemoSequence {
     sim::Scenario scenario = sim::Scenario::Jam;
     std::vector<std::uint64_t> seeds{1, 2, 3};
-    std::size_t frames = 80;
+    std::size_t frames = 100;
 };
 
 /// What the demo runs and where it writes.
 struct DemoConfig {
     /// The scenarios (each at most once, at least one seed each); a sequence is named
     /// SCENARIO_sSEED.
-    std::vector<DemoSequence> sequences{{sim::Scenario::Jam, {1, 2, 3}, 80}, {sim::Scenario::Depot, {1, 2, 3}, 80}};
+    std::vector<DemoSequence> sequences{{sim::Scenario::Jam, {1, 2, 3}, 100}, {sim::Scenario::Depot, {1, 2, 3}, 100}};
     /// Filter modes (not the rules, which need a CSV to fit on).
     std::vector<FilterMode> modes{FilterMode::None, FilterMode::Oracle, FilterMode::BoxDrop, FilterMode::Full};
     MlpModel model;                      ///< the classifier of the modes mlp and full
