@@ -11,9 +11,18 @@
 #include <chrono>
 #include <memory>
 #include <ostream>
+#include <string>
+#include <string_view>
 
 namespace mlpslam::cli {
 namespace {
+
+// Every scenario name, comma-separated (sim::kScenarioNames).
+std::string scenario_list() {
+    std::string out;
+    for (const std::string_view name : sim::kScenarioNames) (out += out.empty() ? "" : ", ") += name;
+    return out;
+}
 
 struct SimulateOptions {
     std::string out;
@@ -26,7 +35,7 @@ struct SimulateOptions {
 
 void run_simulate(Context& context, const SimulateOptions& o) {
     const auto scenario = sim::parse_scenario(o.scenario);
-    if (!scenario) throw InvalidArgument("--scenario must be one of parked, highway, junction, static; got '" + o.scenario + "'");
+    if (!scenario) throw InvalidArgument("--scenario must be one of " + scenario_list() + "; got '" + o.scenario + "'");
     const std::size_t max_frames = std::min(limits::kMaxFrames, sim::kMaxSimFrames);
     if (o.frames < 1 || o.frames > max_frames)
         throw InvalidArgument("--frames must be in [1, " + std::to_string(max_frames) + "], got " + std::to_string(o.frames));
@@ -63,7 +72,7 @@ const Register simulate_command{"simulate", [](CLI::App& app, Context& context) 
     auto* cmd = app.add_subcommand("simulate", "Render a simulated stereo street sequence in the KITTI odometry layout");
     cmd->add_option("--out", o->out, "Output root (gets sequences/NN/ and poses/NN.txt)")->required();
     cmd->add_option("--seq", o->seq, "Sequence name (folder under sequences/)")->capture_default_str();
-    cmd->add_option("--scenario", o->scenario, "parked, highway, junction or static")->capture_default_str();
+    cmd->add_option("--scenario", o->scenario, scenario_list() + " (docs/simulator.md)")->capture_default_str();
     cmd->add_option("--frames", o->frames, "Number of frames (10 Hz)")->capture_default_str();
     cmd->add_option("--seed", o->seed, "Random seed: the same seed gives the same bytes")->capture_default_str();
     cmd->add_flag("--json", o->json, "Print the summary as one JSON object");

@@ -30,7 +30,7 @@ namespace detail {
     if (scenario == Scenario::Parked) {
         // As on the real drive, the parked cars are the near, well-textured structure: plain
         // facades set back behind front gardens, few trees (docs/suite.md: box-dropping must cost the pose).
-        lay.setback_m = 8.0, lay.plain_facades = true, lay.tree_share = 0.3, lay.sidewalk_gap_scale = 1.6;
+        lay.setback_m = 8.0, lay.facades = Material::Render, lay.tree_share = 0.3, lay.sidewalk_gap_scale = 1.6;
     }
     w.ego.cruise_mps = highway ? 11.0 : (junction ? 9.0 : 10.0);
     w.ego.lateral_m = highway ? -1.5 * lay.lane_width_m : -0.5 * lay.lane_width_m + 0.15;
@@ -116,6 +116,8 @@ namespace detail {
         case Scenario::Jam: return detail::build_jam(seed, frames);
         case Scenario::Overtake: return detail::build_overtake(seed, frames);
         case Scenario::Depot: return detail::build_depot(seed, frames);
+        case Scenario::OpenRoad: return detail::build_openroad(seed, frames);
+        case Scenario::OnRamp: return detail::build_onramp(seed, frames);
         default: return detail::build_everyday_world(scenario, seed, frames);
     }
 }

@@ -23,10 +23,13 @@ struct StreetLayout {
     double sidewalk_m = 3.0;
     double setback_m = 0.5;    ///< mean distance from the sidewalk's outer edge to the facades
     double cross_half_width_m = 4.5;  ///< half width of a cross road's carriageway
-    bool plain_facades = false;  ///< every facade plain render (Material::Render): little texture behind the kerb
+    /// Every facade of this material (Material::Render: plain walls, little texture behind the
+    /// kerb; Material::Foliage: a tree line); Material::Count: brick, plaster or shop fronts drawn per building.
+    Material facades = Material::Count;
     double tree_share = 0.65;    ///< share of the sidewalk's trees and poles that are trees
     double sidewalk_gap_scale = 1.0;  ///< scales the gaps between trees and poles (2: half as many)
-    double wall_m = 0.0;         ///< height of a plain low wall along the sidewalk's outer edge (0: none)
+    double wall_m = 0.0;         ///< height of a low wall (or guard rail) along the sidewalk's outer edge (0: none)
+    Material wall_material = Material::Render;  ///< what that wall is made of (Material::Kerb: a guard rail with posts)
     /// Half width of the carriageway (lanes and parking).
     [[nodiscard]] double half_width_m() const noexcept { return lanes_per_direction * lane_width_m + parking_m; }
 };
@@ -173,7 +176,7 @@ inline std::vector<std::pair<double, double>> outside_junctions(double s, double
                              road.point(j, 0) - road.point(sk, 0), Material::Kerb, 0.0f, 1.0f, 0.0f);
                 const double sf = j + edge * (wc_total + 0.5);
                 const Material drawn = rng.uniform() < 0.5 ? Material::Brick : Material::Plaster;
-                const Material m = lay.plain_facades ? Material::Render : drawn;
+                const Material m = lay.facades != Material::Count ? lay.facades : drawn;
                 detail::wall(out, road.point(sf, side * (W + sw + 1.0)), road.point(sf, side * (W + 60.0)), 0.0,
                              rng.uniform(7, 16), road.point(j, 0) - road.point(sf, 0), m, static_cast<float>(rng.uniform(0, 6.4)),
                              static_cast<float>(rng.uniform(0.7, 1.2)), static_cast<float>(rng.uniform(-20, 20)));
@@ -198,7 +201,7 @@ inline std::vector<std::pair<double, double>> outside_junctions(double s, double
             const int kind = static_cast<int>(rng.uniform_index(5));
             const Material drawn = kind < 2 ? Material::Brick : (kind < 4 ? Material::Plaster : Material::Shopfront);
             const double h = drawn == Material::Shopfront ? rng.uniform(4.5, 6.2) : rng.uniform(6, 18);
-            const Material m = lay.plain_facades ? Material::Render : drawn;
+            const Material m = lay.facades != Material::Count ? lay.facades : drawn;
             const double d = side * (W + sw + lay.setback_m * rng.uniform(0.2, 1.8));
             const float gain = static_cast<float>(rng.uniform(0.65, 1.25)), bias = static_cast<float>(rng.uniform(-20, 20));
             const float off = static_cast<float>(rng.uniform(0, 6.4));
@@ -210,11 +213,11 @@ inline std::vector<std::pair<double, double>> outside_junctions(double s, double
             s = e + (rng.uniform() < 0.2 ? rng.uniform(3, 9) : 0.0);
         }
     }
-    // A plain low wall along the sidewalks' outer edges (gaps at the junctions).
+    // A low wall or guard rail along the sidewalks' outer edges (gaps at the junctions).
     if (lay.wall_m > 0)
         for (double side : {-1.0, 1.0})
             for (const auto& [a, b] : detail::outside_junctions(0.0, length_m, junctions, wc_total + 0.5))
-                facade(w, road, a, b, side * (W + sw), kerb, lay.wall_m, Material::Render, 0.0f, 0.8f, 0.0f);
+                facade(w, road, a, b, side * (W + sw), kerb, lay.wall_m, lay.wall_material, 0.0f, 0.8f, 0.0f);
     // Trees and lamp poles with signs on the sidewalks.
     for (double side : {-1.0, 1.0}) {
         for (double s = rng.uniform(2, 10); s < length_m; s += lay.sidewalk_gap_scale * rng.uniform(9, 22)) {

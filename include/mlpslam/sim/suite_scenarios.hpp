@@ -12,7 +12,9 @@
 /// - `depot` (the prior breaks): parked buses, trucks and vans are the near texture in front of
 ///   plain facades set far back, a tram stands at a stop and a queue of cars waits at a red light;
 ///   only cyclists, pedestrians and one car move (dropping every box must hurt; a classifier that
-///   learnt "a big box moves" fails).
+///   learnt "a big box moves" fails);
+/// - `openroad` and `onramp`: little near texture, the strongest corners far off or on fast
+///   traffic (a tracker that holds on streets it was not tuned on must hold here, or say it cannot).
 
 #include <mlpslam/sim/world.hpp>
 
@@ -47,7 +49,7 @@ inline constexpr std::array<ObjectClass, 4> kBigVehicles{ObjectClass::Van, Objec
     World w;
     StreetLayout& lay = w.layout;
     // Plain facades behind front gardens: the crossers are the best-textured thing in view.
-    lay.setback_m = 6.0, lay.plain_facades = true, lay.tree_share = 0.3, lay.sidewalk_gap_scale = 1.6;
+    lay.setback_m = 6.0, lay.facades = Material::Render, lay.tree_share = 0.3, lay.sidewalk_gap_scale = 1.6;
     w.ego.cruise_mps = 9.0;
     w.ego.lateral_m = -0.5 * lay.lane_width_m + 0.15;
     w.ego.wait_s = rng.uniform(4.0, 8.0);
@@ -182,7 +184,7 @@ inline constexpr std::array<ObjectClass, 4> kBigVehicles{ObjectClass::Van, Objec
     World w;
     StreetLayout& lay = w.layout;
     lay.lane_width_m = 3.5, lay.parking_m = 2.9, lay.setback_m = 10.0;
-    lay.plain_facades = true, lay.tree_share = 0.0, lay.sidewalk_gap_scale = 1.6;
+    lay.facades = Material::Render, lay.tree_share = 0.0, lay.sidewalk_gap_scale = 1.6;
     w.ego.cruise_mps = 8.5;
     w.ego.lateral_m = -0.5 * lay.lane_width_m + 0.15;
     w.ego_phase = rng.uniform(0, 6.283);
@@ -235,6 +237,53 @@ inline constexpr std::array<ObjectClass, 4> kBigVehicles{ObjectClass::Van, Objec
     Trajectory car;
     car.s0_m = s_start + rng.uniform(18.0, 30.0), car.lateral_m = w.ego.lateral_m, car.speed_mps = w.ego.cruise_mps + 1.0;
     add_object(w, rng, ObjectClass::Car, car);
+    return w;
+}
+
+[[nodiscard]] inline World build_openroad(std::uint64_t seed, std::size_t frames) {
+    Rng rng = scenario_rng(Scenario::OpenRoad, seed);
+    World w;
+    StreetLayout& lay = w.layout;
+    lay.lane_width_m = 3.5, lay.parking_m = 0.0, lay.sidewalk_m = 1.5, lay.setback_m = 40.0;
+    lay.tree_share = 0.2, lay.sidewalk_gap_scale = 3.0;
+    w.ego.cruise_mps = 13.0;
+    w.ego.lateral_m = -0.5 * lay.lane_width_m;
+    w.ego_phase = rng.uniform(0, 6.283);
+    const double s_start = 30.0, duration = 0.1 * static_cast<double>(frames);
+    const double length = s_start + w.ego.cruise_mps * duration + 260.0;
+    w.road = curved_road(rng, length, w.junctions_m, 800.0, 2000.0);
+    w.street = build_street(w.road, lay, w.junctions_m, length, rng);
+    w.ego_states = integrate_ego(w.ego, frames, s_start);
+    add_lane(w, rng, s_start + 20.0, length + 18.0 * duration, 0.5 * lay.lane_width_m, -1.0, rng.uniform(14, 18), 60, 150);
+    Trajectory ahead;
+    ahead.s0_m = s_start + rng.uniform(30.0, 50.0), ahead.lateral_m = w.ego.lateral_m, ahead.speed_mps = w.ego.cruise_mps + 0.5;
+    add_object(w, rng, ObjectClass::Car, ahead);
+    return w;
+}
+
+[[nodiscard]] inline World build_onramp(std::uint64_t seed, std::size_t frames) {
+    Rng rng = scenario_rng(Scenario::OnRamp, seed);
+    World w;
+    StreetLayout& lay = w.layout;
+    lay.lane_width_m = 3.6, lay.parking_m = 0.0, lay.sidewalk_m = 1.0, lay.setback_m = 60.0;
+    lay.facades = Material::Foliage, lay.tree_share = 0.0, lay.sidewalk_gap_scale = 4.0;
+    lay.wall_m = 0.8, lay.wall_material = Material::Kerb;
+    w.ego.cruise_mps = 12.0;
+    w.ego.lateral_m = -0.5 * lay.lane_width_m;
+    w.ego_phase = rng.uniform(0, 6.283);
+    const double s_start = 30.0, duration = 0.1 * static_cast<double>(frames);
+    const double length = s_start + w.ego.cruise_mps * duration + 260.0;
+    // One long curve to the left from 40 m on (radius 100-160 m), ramped over 15 m.
+    const double k = 1.0 / rng.uniform(100.0, 160.0);
+    std::vector<double> curvature(static_cast<std::size_t>(length) + 1, 0.0);
+    for (std::size_t i = 40; i < curvature.size(); ++i) curvature[i] = k * std::min(1.0, static_cast<double>(i - 40) / 15.0);
+    w.road = Centreline(curvature);
+    w.street = build_street(w.road, lay, w.junctions_m, length, rng);
+    w.ego_states = integrate_ego(w.ego, frames, s_start);
+    // The highway beside the ramp, behind the left rail, 12-19 m from the ramp's centre: fast
+    // traffic both ways sweeping across the view on the curve.
+    add_lane(w, rng, s_start - 20.0 * duration, length, 13.0, 1.0, rng.uniform(24, 28), 35, 90, 0.3);
+    add_lane(w, rng, s_start + 20.0, length + 28.0 * duration, 17.0, -1.0, rng.uniform(24, 28), 35, 90, 0.3);
     return w;
 }
 

@@ -21,8 +21,10 @@
 namespace mlpslam::sim {
 
 /// The scenarios (see docs/simulator.md).
-/// The first four are the everyday streets; the last four are the evidence suite's, each built to
-/// test one part of the claim (docs/suite.md).
+/// The first four are the everyday streets; crossing, jam, overtake and depot are the evidence
+/// suite's, each built to test one part of the claim (docs/suite.md); openroad and onramp are
+/// streets where near texture is poor and the strongest corners are far or moving (the tracker's
+/// robustness, docs/local_map.md).
 enum class Scenario : std::uint8_t {
     Parked,    ///< residential street, parked cars the nearest texture, few movers (like KITTI 00)
     Highway,   ///< two lanes each way, many fast movers, overtaking (like KITTI 01)
@@ -32,10 +34,12 @@ enum class Scenario : std::uint8_t {
     Jam,       ///< stop-and-go: vans, buses and trucks ahead and alongside move with the ego
     Overtake,  ///< buses and trucks overtake close in the next lane, filling one side of the view
     Depot,     ///< parked buses and trucks, a standing tram and a waiting queue; only small things move
+    OpenRoad,  ///< a straight road through open ground, far buildings: little near texture
+    OnRamp,    ///< a curve through grass behind guard rails, a tree line far off, a fast highway alongside
 };
 
-inline constexpr std::array<std::string_view, 8> kScenarioNames{"parked", "highway",  "junction", "static",
-                                                                "crossing", "jam", "overtake", "depot"};
+inline constexpr std::array<std::string_view, 10> kScenarioNames{"parked", "highway",  "junction", "static",  "crossing",
+                                                                 "jam",    "overtake", "depot",    "openroad", "onramp"};
 
 /// Lower-case name of a scenario.
 [[nodiscard]] constexpr std::string_view to_string(Scenario s) noexcept { return kScenarioNames[static_cast<std::size_t>(s)]; }
