@@ -32,6 +32,16 @@ vo::StereoSequence drive_frames(std::size_t first, std::size_t count) {
     return s;
 }
 
+// Simulates `frames` frames of a scenario into ROOT (emptied first) and reads them back.
+vo::StereoSequence simulated_sequence(const fs::path& root, sim::Scenario scenario, std::uint64_t seed, std::size_t frames) {
+    fs::remove_all(root);
+    sim::SimConfig config;
+    config.scenario = scenario, config.seed = seed, config.frames = frames;
+    sim::StereoSimulator simulator(config);
+    (void)kitti::write_simulated_sequence(simulator, root, "00");
+    return vo::odometry_sequence(root, "00");
+}
+
 auto make_vo(const StereoCamera& camera, FilterMode mode) {
     PipelineConfig pc;
     pc.mode = mode;
@@ -110,13 +120,8 @@ TEST_CASE("LocalMapVo gives the same trajectory twice", "[localmap][real]") {
 
 TEST_CASE("LocalMapVo on a simulated junction: tracks, movers never become map points", "[localmap][sim]") {
     const fs::path root = fs::temp_directory_path() / "mlpslam_test_local_map_vo";
-    fs::remove_all(root);
-    sim::SimConfig config;
     // Seed 1, the junction the measurements use (docs/local_map.md): 3 mm over 10 frames here.
-    config.scenario = sim::Scenario::Junction, config.seed = 1, config.frames = 10;
-    sim::StereoSimulator simulator(config);
-    (void)kitti::write_simulated_sequence(simulator, root, "00");
-    const vo::StereoSequence s = vo::odometry_sequence(root, "00");
+    const vo::StereoSequence s = simulated_sequence(root, sim::Scenario::Junction, 1, 10);
     REQUIRE(s.has_boxes());
     auto vo = make_vo(s.camera, FilterMode::Oracle);
     const vo::SequenceRun run =
@@ -136,12 +141,7 @@ TEST_CASE("LocalMapVo: the first frame pair is matched without a motion prior, s
     // search window of an identity prior; matched through it, the first step came out 0.6 m short
     // (docs/local_map.md, "the first frames").
     const fs::path root = fs::temp_directory_path() / "mlpslam_test_local_map_vo_first";
-    fs::remove_all(root);
-    sim::SimConfig config;
-    config.scenario = sim::Scenario::Parked, config.seed = 3, config.frames = 4;
-    sim::StereoSimulator simulator(config);
-    (void)kitti::write_simulated_sequence(simulator, root, "00");
-    const vo::StereoSequence s = vo::odometry_sequence(root, "00");
+    const vo::StereoSequence s = simulated_sequence(root, sim::Scenario::Parked, 3, 4);
     auto vo = make_vo(s.camera, FilterMode::None);
     vo::RunOptions options;
     options.score_labels = false;

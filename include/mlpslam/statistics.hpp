@@ -1,8 +1,8 @@
 #pragma once
 /// @file statistics.hpp
 /// Order statistics of a sample: the median, the upper median and quantiles (linear interpolation
-/// between order statistics, NumPy's default), in place and without allocation. The one place
-/// the library computes them.
+/// between order statistics, NumPy's default), in place and without allocation, and the summary
+/// of a sample (SampleStats: n, median, quartiles, min, max). The one place the library computes them.
 
 #include <algorithm>
 #include <cmath>
@@ -60,6 +60,30 @@ template <class T>
     const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
     std::nth_element(values.begin(), mid, values.end());
     return *mid;
+}
+
+/// Order statistics of a sample (NaN for every value of an empty one).
+struct SampleStats {
+    std::size_t n = 0;
+    double median = std::numeric_limits<double>::quiet_NaN();
+    double q1 = std::numeric_limits<double>::quiet_NaN();  ///< first quartile (linear interpolation)
+    double q3 = std::numeric_limits<double>::quiet_NaN();  ///< third quartile
+    double min = std::numeric_limits<double>::quiet_NaN();
+    double max = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// The order statistics of `values` (they are copied; NaN values are left out).
+[[nodiscard]] inline SampleStats sample_stats(std::vector<double> values) {
+    std::erase_if(values, [](double v) { return std::isnan(v); });
+    SampleStats s;
+    s.n = values.size();
+    if (values.empty()) return s;
+    s.median = median_of(values);
+    s.q1 = quantile_in_place(std::span<double>(values), 0.25);
+    s.q3 = quantile_in_place(std::span<double>(values), 0.75);
+    const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
+    s.min = *lo, s.max = *hi;
+    return s;
 }
 
 }  // namespace mlpslam

@@ -36,8 +36,8 @@ namespace detail {
     w.ego.lateral_m = highway ? -1.5 * lay.lane_width_m : -0.5 * lay.lane_width_m + 0.15;
     w.ego.wait_s = junction ? 6.0 : 4.0;
     w.ego_phase = rng.uniform(0, 6.283);
-    const double s_start = 30.0, duration = 0.1 * static_cast<double>(frames);
-    const double length = s_start + w.ego.cruise_mps * duration + 220.0;
+    const SequenceSpan span = sequence_span(w.ego.cruise_mps, frames);
+    const double s_start = span.s_start_m, duration = span.duration_s, length = span.length_m;
     // Junctions on straight stretches; the ego stops before some of them.
     if (!highway) {
         const double g0 = junction ? 70.0 : 150.0, g1 = junction ? 95.0 : 250.0;

@@ -54,8 +54,8 @@ inline constexpr std::array<ObjectClass, 4> kBigVehicles{ObjectClass::Van, Objec
     w.ego.lateral_m = -0.5 * lay.lane_width_m + 0.15;
     w.ego.wait_s = rng.uniform(4.0, 8.0);
     w.ego_phase = rng.uniform(0, 6.283);
-    const double s_start = 30.0, duration = 0.1 * static_cast<double>(frames);
-    const double length = s_start + w.ego.cruise_mps * duration + 220.0;
+    const SequenceSpan span = sequence_span(w.ego.cruise_mps, frames);
+    const double s_start = span.s_start_m, duration = span.duration_s, length = span.length_m;
     const double wc = lay.cross_half_width_m;
     for (double s = s_start + rng.uniform(35.0, 50.0); s < length - 80.0; s += rng.uniform(70.0, 95.0)) w.junctions_m.push_back(s);
     // The ego waits 10.5-12 m before the cross road's centre (at the stop line), so the crossers
@@ -109,8 +109,8 @@ inline constexpr std::array<ObjectClass, 4> kBigVehicles{ObjectClass::Van, Objec
     w.ego.wait_s = rng.uniform(1.5, 3.5);
     w.ego.lateral_m = -1.5 * lay.lane_width_m;
     w.ego_phase = rng.uniform(0, 6.283);
-    const double s_start = 30.0, duration = 0.1 * static_cast<double>(frames);
-    const double length = s_start + w.ego.cruise_mps * duration + 220.0;
+    const SequenceSpan span = sequence_span(w.ego.cruise_mps, frames);
+    const double s_start = span.s_start_m, duration = span.duration_s, length = span.length_m;
     for (double s = s_start + rng.uniform(6.0, 12.0); s < length; s += rng.uniform(12.0, 24.0)) w.ego.stops_m.push_back(s);
     w.road = curved_road(rng, length, w.junctions_m, 150.0, 400.0);
     w.street = build_street(w.road, lay, w.junctions_m, length, rng);
@@ -156,8 +156,8 @@ inline constexpr std::array<ObjectClass, 4> kBigVehicles{ObjectClass::Van, Objec
     w.ego.cruise_mps = rng.uniform(8.5, 10.5);
     w.ego.lateral_m = -1.5 * lay.lane_width_m;
     w.ego_phase = rng.uniform(0, 6.283);
-    const double s_start = 30.0, duration = 0.1 * static_cast<double>(frames);
-    const double length = s_start + w.ego.cruise_mps * duration + 220.0;
+    const SequenceSpan span = sequence_span(w.ego.cruise_mps, frames);
+    const double s_start = span.s_start_m, duration = span.duration_s, length = span.length_m;
     w.road = curved_road(rng, length, w.junctions_m, 200.0, 600.0);
     w.street = build_street(w.road, lay, w.junctions_m, length, rng);
     w.ego_states = integrate_ego(w.ego, frames, s_start);  // no stops: s = s_start + cruise * t
@@ -188,8 +188,8 @@ inline constexpr std::array<ObjectClass, 4> kBigVehicles{ObjectClass::Van, Objec
     w.ego.cruise_mps = 8.5;
     w.ego.lateral_m = -0.5 * lay.lane_width_m + 0.15;
     w.ego_phase = rng.uniform(0, 6.283);
-    const double s_start = 30.0, duration = 0.1 * static_cast<double>(frames);
-    const double length = s_start + w.ego.cruise_mps * duration + 220.0;
+    const SequenceSpan span = sequence_span(w.ego.cruise_mps, frames);
+    const double s_start = span.s_start_m, duration = span.duration_s, length = span.length_m;
     const double W = lay.half_width_m(), wc = lay.cross_half_width_m;
     for (double s = s_start + rng.uniform(70.0, 100.0); s < length - 80.0; s += rng.uniform(120.0, 200.0)) w.junctions_m.push_back(s);
     w.road = curved_road(rng, length, w.junctions_m, 120.0, 400.0);
@@ -249,8 +249,8 @@ inline constexpr std::array<ObjectClass, 4> kBigVehicles{ObjectClass::Van, Objec
     w.ego.cruise_mps = 13.0;
     w.ego.lateral_m = -0.5 * lay.lane_width_m;
     w.ego_phase = rng.uniform(0, 6.283);
-    const double s_start = 30.0, duration = 0.1 * static_cast<double>(frames);
-    const double length = s_start + w.ego.cruise_mps * duration + 260.0;
+    const SequenceSpan span = sequence_span(w.ego.cruise_mps, frames, 260.0);
+    const double s_start = span.s_start_m, duration = span.duration_s, length = span.length_m;
     w.road = curved_road(rng, length, w.junctions_m, 800.0, 2000.0);
     w.street = build_street(w.road, lay, w.junctions_m, length, rng);
     w.ego_states = integrate_ego(w.ego, frames, s_start);
@@ -271,8 +271,8 @@ inline constexpr std::array<ObjectClass, 4> kBigVehicles{ObjectClass::Van, Objec
     w.ego.cruise_mps = 12.0;
     w.ego.lateral_m = -0.5 * lay.lane_width_m;
     w.ego_phase = rng.uniform(0, 6.283);
-    const double s_start = 30.0, duration = 0.1 * static_cast<double>(frames);
-    const double length = s_start + w.ego.cruise_mps * duration + 260.0;
+    const SequenceSpan span = sequence_span(w.ego.cruise_mps, frames, 260.0);
+    const double s_start = span.s_start_m, duration = span.duration_s, length = span.length_m;
     // One long curve to the left from 40 m on (radius 100-160 m), ramped over 15 m.
     const double k = 1.0 / rng.uniform(100.0, 160.0);
     std::vector<double> curvature(static_cast<std::size_t>(length) + 1, 0.0);

@@ -183,6 +183,23 @@ inline void add_zebra_pedestrians(World& w, Rng& rng, double j, double t_stop_s,
     }
 }
 
+/// Where a sequence runs: the ego starts at arc length `s_start_m` (30 m in, so the street behind
+/// it is built), drives for `duration_s`, and the street reaches `tail_m` beyond where a cruise
+/// without stops would end (what the camera sees ahead at the last frame).
+struct SequenceSpan {
+    double s_start_m = 30.0;
+    double duration_s = 0;
+    double length_m = 0;
+};
+
+/// The span of `frames` frames at 10 Hz for an ego cruising at `cruise_mps`.
+[[nodiscard]] inline SequenceSpan sequence_span(double cruise_mps, std::size_t frames, double tail_m = 220.0) {
+    SequenceSpan s;
+    s.duration_s = 0.1 * static_cast<double>(frames);
+    s.length_m = s.s_start_m + cruise_mps * s.duration_s + tail_m;
+    return s;
+}
+
 /// A centre line of `length_m` of straights and arcs (radii in [r_lo, r_hi], 55 % of the stretches
 /// curved), ramped over 15 m, straight within 45 m of a junction and over the first 40 m.
 [[nodiscard]] inline Centreline curved_road(Rng& rng, double length_m, const std::vector<double>& junctions_m,

@@ -103,10 +103,9 @@ struct DemoSummaryRow {
         if (uses_classifier(r.mode) && r.score && r.score->candidates.total() > 0) f1s[k].push_back(r.score->candidates.f1());
     }
     for (std::size_t k = 0; k < out.size(); ++k) {
-        out[k].runs = ates[k].size();
-        out[k].median_ate_m = median_of(ates[k]);
-        out[k].min_ate_m = *std::min_element(ates[k].begin(), ates[k].end());
-        out[k].max_ate_m = *std::max_element(ates[k].begin(), ates[k].end());
+        const SampleStats ate = sample_stats(std::move(ates[k]));
+        out[k].runs = ate.n;
+        out[k].median_ate_m = ate.median, out[k].min_ate_m = ate.min, out[k].max_ate_m = ate.max;
         if (!f1s[k].empty()) out[k].median_candidate_f1 = median_of(f1s[k]);
     }
     return out;

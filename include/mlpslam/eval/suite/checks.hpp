@@ -67,12 +67,14 @@ struct SuiteCheckThresholds {
 
 namespace detail {
 
-[[nodiscard]] inline std::string metres(double v) {
-    if (std::isnan(v)) return "no runs";
+/// `v` with three decimals ("-" for NaN).
+[[nodiscard]] inline std::string fixed3(double v) {
+    if (std::isnan(v)) return "-";
     char b[32];
-    std::snprintf(b, sizeof b, "%.3f m", v);
+    std::snprintf(b, sizeof b, "%.3f", v);
     return b;
 }
+[[nodiscard]] inline std::string metres(double v) { return std::isnan(v) ? "no runs" : fixed3(v) + " m"; }
 [[nodiscard]] inline std::string times(double v) {
     char b[32];
     std::snprintf(b, sizeof b, "%.2f x", v);

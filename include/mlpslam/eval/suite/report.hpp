@@ -50,13 +50,6 @@ struct SuiteReportOptions {
 
 namespace detail {
 
-[[nodiscard]] inline std::string fixed3(double v) {
-    if (std::isnan(v)) return "-";
-    char b[32];
-    std::snprintf(b, sizeof b, "%.3f", v);
-    return b;
-}
-
 [[nodiscard]] inline std::string pass_word(const SuiteCheck& c) { return c.passed ? "PASS" : "FAIL"; }
 
 /// "3 of 4 pass" for the checks of one kind; empty when there is none.

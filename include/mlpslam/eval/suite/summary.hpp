@@ -3,7 +3,7 @@
 /// The evidence suite's numbers: one RunResult per (scenario or drive, replicate, mode), their
 /// order statistics per scenario and mode (n, median, quartiles, min, max, the live F1's median),
 /// and the paired comparison of `full` with `none`, `boxdrop` and `oracle` on the same replicates.
-/// Eigen/std only; the medians and quartiles are those of statistics.hpp.
+/// Eigen/std only; the order statistics are statistics.hpp's SampleStats.
 
 #include <mlpslam/eval/suite/spec.hpp>
 #include <mlpslam/pipeline/modes.hpp>
@@ -43,30 +43,6 @@ struct SuiteRunResult {
     std::size_t translation_unobservable_frames = 0;
     std::optional<SuiteLiveLabels> live;  ///< absent when the run scores no live labels
 };
-
-/// Order statistics of a sample (NaN for every value of an empty one).
-struct SampleStats {
-    std::size_t n = 0;
-    double median = std::numeric_limits<double>::quiet_NaN();
-    double q1 = std::numeric_limits<double>::quiet_NaN();  ///< first quartile (linear interpolation)
-    double q3 = std::numeric_limits<double>::quiet_NaN();  ///< third quartile
-    double min = std::numeric_limits<double>::quiet_NaN();
-    double max = std::numeric_limits<double>::quiet_NaN();
-};
-
-/// The order statistics of `values` (they are copied; NaN values are left out).
-[[nodiscard]] inline SampleStats sample_stats(std::vector<double> values) {
-    std::erase_if(values, [](double v) { return std::isnan(v); });
-    SampleStats s;
-    s.n = values.size();
-    if (values.empty()) return s;
-    s.median = median_of(values);
-    s.q1 = quantile_in_place(std::span<double>(values), 0.25);
-    s.q3 = quantile_in_place(std::span<double>(values), 0.75);
-    const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
-    s.min = *lo, s.max = *hi;
-    return s;
-}
 
 /// One mode of one scenario or drive.
 struct SuiteModeSummary {
