@@ -227,6 +227,47 @@ TEST_CASE("FilterPipeline modes hand each pose the points the mode defines", "[p
     }
 }
 
+TEST_CASE("FilterPipeline with FinalPose::Host labels the points and leaves the final pose to the host", "[pipeline]") {
+    const Scene s(7);
+    RecordingSolver solver;
+    solver.answer = s.motion;
+    PipelineConfig config;
+    config.final_pose = FinalPose::Host;
+
+    SECTION("full: the coarse pose is solved (the errors need it), the fine one is not") {
+        config.mode = FilterMode::Full;
+        FilterPipeline host(config, PointSlotLike(error_scaling(FeatureScaling::Raw), 4.0), solver);
+        config.final_pose = FinalPose::Solve;
+        FilterPipeline own(config, PointSlotLike(error_scaling(FeatureScaling::Raw), 4.0), solver);
+        FrameData f = s.frame(), g = s.frame();
+        const FrameReport r = host.process(f);
+        own.process(g);
+        CHECK(host.solver().calls == 1);
+        CHECK(own.solver().calls == 2);
+        CHECK(r.coarse.ok);
+        CHECK(r.fine.ok == r.coarse.ok);
+        CHECK(r.timings.fine_pose_ms == 0.0);
+        CHECK(f.fine_motion.translation.isApprox(f.coarse_motion.translation));
+        CHECK(f.labels == g.labels);  // the same judgement either way
+        CHECK(r.dynamic == s.count(Kind::MovingObject));
+        CHECK(r.fine_points == s.points.size() - s.count(Kind::MovingObject));
+    }
+    SECTION("boxdrop: no pose at all, the labels only") {
+        config.mode = FilterMode::BoxDrop;
+        FilterPipeline p(config, NoClassifier{}, solver);
+        FrameData f = s.frame();
+        RigidMotion prior;
+        prior.translation = Eigen::Vector3d(0, 0, -0.5);
+        f.motion_prior = prior;
+        const FrameReport& r = p.process(f);
+        CHECK(p.solver().calls == 0);
+        CHECK_FALSE(r.fine.ok);
+        CHECK(r.fine.failure == PoseFailure::None);
+        CHECK(f.fine_motion.translation.isApprox(prior.translation));
+        CHECK(r.fine_points == s.count(Kind::World));
+    }
+}
+
 TEST_CASE("FilterPipeline uses the motion prior when the coarse pose fails, and says so", "[pipeline]") {
     const Scene s(3);
     // two points outside the boxes and the mover's points, all at one depth (no DepthFilter

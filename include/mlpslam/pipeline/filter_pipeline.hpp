@@ -119,9 +119,13 @@ public:
             for (auto& e : frame.errors) e = ErrorFeature{};  // no errors in these modes (the generator zeroes them otherwise)
             for (std::size_t i = 0; i < n; ++i) use_[i] = is_static(frame.labels[i]) ? 1 : 0;
             report_.fine_points = count(use_);
-            const auto t = Clock::now();
-            report_.fine = solver_.solve(frame.camera, frame.correspondences, use_, frame.motion_prior);
-            report_.timings.fine_pose_ms = ms_since(t);
+            if (config_.final_pose == FinalPose::Solve) {
+                const auto t = Clock::now();
+                report_.fine = solver_.solve(frame.camera, frame.correspondences, use_, frame.motion_prior);
+                report_.timings.fine_pose_ms = ms_since(t);
+            } else {
+                report_.fine.motion = frame.motion_prior;  // the host solves it: not ok, no failure
+            }
             report_.coarse = report_.fine;
             report_.coarse_points = report_.fine_points;
             frame.coarse_motion = frame.fine_motion = report_.fine.ok ? report_.fine.motion : frame.motion_prior;
@@ -152,10 +156,12 @@ public:
         // 6. Fine pose from every static point, from the coarse pose.
         for (std::size_t i = 0; i < n; ++i) use_[i] = is_static(frame.labels[i]) ? 1 : 0;
         report_.fine_points = count(use_);
-        {
+        if (config_.final_pose == FinalPose::Solve) {
             const auto t = Clock::now();
             report_.fine = solver_.solve(frame.camera, frame.correspondences, use_, frame.coarse_motion);
             report_.timings.fine_pose_ms = ms_since(t);
+        } else {
+            report_.fine = report_.coarse;  // the host solves the final pose
         }
         frame.fine_motion = report_.fine.ok ? report_.fine.motion : frame.coarse_motion;
         finish(frame, start);

@@ -125,9 +125,21 @@ struct StageTimings {
     }
 };
 
+/// Who solves the frame's final pose (the fine pose, or the only pose of the one-pose modes).
+enum class FinalPose : std::uint8_t {
+    Solve,  ///< the pipeline's solver (the default)
+    /// The host: a SLAM system that optimises the pose itself over the points the pipeline keeps
+    /// (ORB-SLAM2's Optimizer::PoseOptimization, examples/orbslam2/) asks the pipeline for the
+    /// labels only. The coarse pose of the classifier modes is still solved (the errors need
+    /// it); the final solve is skipped: report.fine is the coarse pose (one-pose modes: not
+    /// solved, ok false, failure None) and frame.fine_motion the coarse motion (or the prior).
+    Host,
+};
+
 /// Settings of FilterPipeline.
 struct PipelineConfig {
     FilterMode mode = FilterMode::Full;
+    FinalPose final_pose = FinalPose::Solve;
     DepthFilterConfig depth_filter;
     ErrorFeatureConfig error_features;
     /// Boxes of classes that are not potentially dynamic (Misc, Unknown) are ignored by every mode.
