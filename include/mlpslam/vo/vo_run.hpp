@@ -94,6 +94,51 @@ struct VoRun {
     DetectorStandInStats detector;  ///< what the detector stand-in did (Ideal: the boxes counted)
 };
 
+/// Where the classifier of a mode comes from (the fields of VoRunConfig that say it).
+struct ModeClassifierSource {
+    FilterMode mode = FilterMode::Full;
+    std::filesystem::path model;      ///< MLP weights for mlp and full
+    std::optional<MlpModel> weights;  ///< weights in memory, used when `model` is empty
+    std::filesystem::path fit_on;     ///< labelled CSV whose first training split fits a rule
+};
+
+/// Builds the classifier a mode judges with and hands it to `use`: the MLP from its weights
+/// (MlpBatchClassifier), a rule fitted on the first balanced training split of `fit_on`
+/// (ambiguous rows and dynamic rows under 1 px of motion left out, as Table 1), or NoClassifier
+/// for the modes without one. Every host of the pipeline (run_vo, the ORB-SLAM2 example) builds
+/// it here. Returns the rule's accuracy on the test split of its CSV (nullopt for the others).
+/// @throws InvalidArgument for an MLP mode without weights or a rule mode without a CSV;
+/// DataError from the model or the CSV.
+template <class Use>
+std::optional<double> with_mode_classifier(const ModeClassifierSource& source, Use&& use) {
+    const std::string name(to_string(source.mode));
+    if (const std::optional<Rule> rule = rule_of(source.mode)) {
+        if (source.fit_on.empty()) throw InvalidArgument("mode '" + name + "' needs a labelled CSV to fit the rule on");
+        eval::ProtocolConfig pc;
+        pc.filter.drop_ambiguous = true;
+        pc.filter.min_motion_px = 1.0;
+        pc.first_seed = 1;
+        const eval::EvalData data = eval::EvalData::load(source.fit_on);
+        const eval::EvalProtocol protocol(data, pc);
+        std::optional<double> accuracy;
+        std::visit(
+            [&](auto classifier) {
+                const eval::MethodRun fitted = eval::run_method(classifier, protocol.parts(0), eval::RunOptions{false, false});
+                accuracy = fitted.confusion.accuracy();
+                use(std::move(classifier));
+            },
+            make_rule(*rule, error_scaling(FeatureScaling::Log1p)));
+        return accuracy;
+    }
+    if (uses_mlp(source.mode)) {
+        if (source.model.empty() && !source.weights) throw InvalidArgument("mode '" + name + "' needs MLP weights");
+        use(MlpBatchClassifier(source.model.empty() ? *source.weights : load_mlp(source.model)));
+        return std::nullopt;
+    }
+    use(NoClassifier{});
+    return std::nullopt;
+}
+
 namespace detail {
 
 template <class Classifier, class Adjuster>
@@ -145,27 +190,11 @@ template <LocalBundleAdjuster Adjuster = NoBundleAdjustment>
         out.detector = apply_detector_counts(sequence);
     }
     const StereoSequence& seq = detected ? *detected : sequence;
-    if (const std::optional<Rule> rule = rule_of(mode)) {
-        eval::ProtocolConfig pc;
-        pc.filter.drop_ambiguous = true;
-        pc.filter.min_motion_px = 1.0;
-        pc.first_seed = 1;
-        const eval::EvalData data = eval::EvalData::load(config.fit_on);
-        const eval::EvalProtocol protocol(data, pc);
-        std::visit(
-            [&](auto classifier) {
-                const eval::MethodRun fitted =
-                    eval::run_method(classifier, protocol.parts(0), eval::RunOptions{false, false});
-                out.rule_test_accuracy = fitted.confusion.accuracy();
-                out.run = detail::run_vo_with(seq, config, std::move(classifier), options, adjuster);
-            },
-            make_rule(*rule, error_scaling(FeatureScaling::Log1p)));
-    } else if (uses_mlp(mode)) {
-        out.run = detail::run_vo_with(seq, config, MlpBatchClassifier(config.model.empty() ? *config.weights : load_mlp(config.model)),
-                                      options, adjuster);
-    } else {
-        out.run = detail::run_vo_with(seq, config, NoClassifier{}, options, adjuster);
-    }
+    out.rule_test_accuracy = with_mode_classifier(ModeClassifierSource{mode, config.model, config.weights, config.fit_on},
+                                                  [&](auto classifier) {
+                                                      out.run = detail::run_vo_with(seq, config, std::move(classifier),
+                                                                                    options, adjuster);
+                                                  });
     return out;
 }
 
