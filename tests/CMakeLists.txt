@@ -67,6 +67,13 @@ if(MLPSLAM_HAVE_OPENCV)
   target_link_libraries(mlpslam_tests PRIVATE mlpslam_test_main mlpslam_cli Catch2::Catch2)
   target_include_directories(mlpslam_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(mlpslam_tests PRIVATE MLPSLAM_CLI_PATH="$<TARGET_FILE:mlpslam_cli_main>")
+  # the ORB-SLAM2 adapter and filters of examples/orbslam2/, compiled against stand-ins of
+  # ORB-SLAM2's headers (tests/orbslam2_standin/)
+  target_sources(mlpslam_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples/orbslam2/orbslam2_hooks.cpp)
+  set_property(SOURCE test_frontend_adapter.cpp test_orbslam2_filters.cpp
+               ${PROJECT_SOURCE_DIR}/examples/orbslam2/orbslam2_hooks.cpp APPEND PROPERTY INCLUDE_DIRECTORIES
+               ${PROJECT_SOURCE_DIR}/examples/orbslam2 ${CMAKE_CURRENT_SOURCE_DIR}/orbslam2_standin)
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/examples/orbslam2/orbslam2_hooks.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
   add_dependencies(mlpslam_tests mlpslam_cli_main)
   if(MLPSLAM_HAVE_CERES AND MLPSLAM_FULL_CERES_TEST_SOURCES)
     target_link_libraries(mlpslam_tests PRIVATE mlpslam::ceres)
