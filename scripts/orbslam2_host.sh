@@ -11,7 +11,8 @@
 #    run_orbslam2 against each (runner-plain/, runner-hosted/). A tree already built is kept
 #    (--rebuild builds again). About 5 minutes per tree on 2 cores.
 # 2. Runs a sequence (default: the shared KITTI raw drive) in each mode, --runs times (ORB-SLAM2
-#    is not deterministic: threads), one run at a time, paced at the frame rate as stereo_kitti:
+#    is not deterministic: threads), one run at a time, the modes interleaved (run 1 of each, then
+#    run 2, ...), paced at the frame rate as stereo_kitti:
 #    OUT/MODE/RUN/{trajectory.txt,run.json}; then OUT/summary.json and a table on stdout (median,
 #    min-max ATE; ORB-SLAM2's tracking time per frame; lost frames; the filters' time per frame).
 #    Mode `unmodified` is the untouched build; the others run in the hosted one.
@@ -177,6 +178,9 @@ for mode in $modes; do
 done
 frame_args=()
 [ "$frames" != 0 ] && frame_args=(--frames "$frames")
+# run r of every mode, then run r + 1: interleaved, so that a drift of the machine over the
+# minutes of a batch spreads over the modes instead of shifting one of them
+for r in $(seq 1 "$runs"); do
 for mode in $modes; do
   runner="$build/runner-hosted/run_orbslam2"
   [ "$mode" = unmodified ] && runner="$build/runner-plain/run_orbslam2"
@@ -186,13 +190,14 @@ for mode in $modes; do
     mlp) extra=(--model "$model_nb") ;;
     epipolar|pointslot|cfp) extra=(--fit-on "$fit_on") ;;
   esac
-  for r in $(seq 1 "$runs"); do
+  {
     dir="$out/$mode/$r"
     mkdir -p "$dir"
     (cd "$dir" && "$runner" --vocabulary "$vocabulary" --settings "$settings" "${seq_args[@]}" "${frame_args[@]}" \
       --mode "$mode" "${extra[@]}" --seed "$r" --out "$dir" --quiet > "$dir/orbslam2.log" 2> "$dir/stderr.log") ||
       { echo "orbslam2_host.sh: $mode run $r failed; see $dir/stderr.log:" >&2; tail -5 "$dir/stderr.log" >&2; exit 1; }
     echo "$mode $r/$runs: $(tail -1 "$dir/stderr.log")" >&2
-  done
+  }
+done
 done
 "$build/runner-hosted/run_orbslam2" --summarise "$out" --plot "$out/ate.png" --quiet
