@@ -60,7 +60,7 @@ TEST_CASE("without filters installed every ORB-SLAM2 hook does nothing", "[orbsl
     CHECK_FALSE(mlpslam_orbslam2::keyframe_refuses(&kf, 8));
 }
 
-TEST_CASE("none inside ORB-SLAM2 refuses nothing; boxdrop takes the box out of the pose and the map", "[orbslam2]") {
+TEST_CASE("none inside ORB-SLAM2 refuses nothing, boxdrop takes the box out of the pose and the map", "[orbslam2]") {
     mlpslam::test::TwoFrames t;
     SECTION("none") {
         Filters filters(FilterSettings{FilterMode::None, {}, {}, 0, true});
