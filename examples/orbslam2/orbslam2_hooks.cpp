@@ -180,7 +180,7 @@ void Filters::filter_tracked_frame(const ORB_SLAM2::Frame& last, ORB_SLAM2::Fram
     if (same_pose && m.before_last_index + 1 == m.input.index && m.before_last_tcw.rows == 4)
         prior = motion_between(m.before_last_tcw, last.mTcw).value_or(prior);
     if (m.before_last_index != m.input.index) {  // (a second call for the same frame keeps it)
-        m.before_last_tcw = last.mTcw.clone();
+        last.mTcw.copyTo(m.before_last_tcw);  // same 4x4 every frame: no allocation once warm
         m.before_last_index = m.input.index;
     }
     m.pairer.pair(m.pair, prior);

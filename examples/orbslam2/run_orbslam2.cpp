@@ -159,38 +159,29 @@ int run(const Options& o) {
     }
 #ifdef MLPSLAM_ORBSLAM2_HOOKS
     if (filters) {
-        std::vector<double> local_refused, local_kept;
-        std::vector<double> ms, pipeline_ms, refused, probation, refused_matched, correspondences, box_matches, in_boxes, unjudged,
-            unjudged_depth;
+        const auto& records = filters->records();
+        // one FrameRecord member over every judged frame, as a spread
+        const auto spread = [&](auto member) {
+            std::vector<double> v;
+            for (const auto& r : records) v.push_back(static_cast<double>(r.*member));
+            return spread_json(std::move(v));
+        };
         std::size_t coarse_failed = 0;
-        for (const auto& r : filters->records()) {
-            ms.push_back(r.ms), pipeline_ms.push_back(r.pipeline_ms);
-            refused.push_back(static_cast<double>(r.refused));
-            probation.push_back(static_cast<double>(r.probation));
-            local_refused.push_back(static_cast<double>(r.local_map_refused));
-            local_kept.push_back(static_cast<double>(r.local_map_probation_kept));
-            refused_matched.push_back(static_cast<double>(r.refused_matched));
-            correspondences.push_back(static_cast<double>(r.correspondences));
-            box_matches.push_back(static_cast<double>(r.box_matches));
-            in_boxes.push_back(static_cast<double>(r.in_boxes));
-            unjudged.push_back(static_cast<double>(r.unjudged_in_boxes));
-            unjudged_depth.push_back(static_cast<double>(r.unjudged_with_depth));
-            coarse_failed += uses_classifier(*mode) && !r.coarse_ok;
-        }
-        j["filters"] = {{"frames_judged", filters->records().size()},
+        for (const auto& r : records) coarse_failed += uses_classifier(*mode) && !r.coarse_ok;
+        j["filters"] = {{"frames_judged", records.size()},
                         {"keyframes", filters->keyframes()},
-                        {"ms", spread_json(ms)},
-                        {"pipeline_ms", spread_json(pipeline_ms)},
-                        {"correspondences", spread_json(correspondences)},
-                        {"box_matches", spread_json(box_matches)},
-                        {"refused", spread_json(refused)},
-                        {"probation", spread_json(probation)},
-                        {"local_map_refused", spread_json(local_refused)},
-                        {"local_map_probation_kept", spread_json(local_kept)},
-                        {"refused_matched", spread_json(refused_matched)},
-                        {"keypoints_in_boxes", spread_json(in_boxes)},
-                        {"unjudged_in_boxes", spread_json(unjudged)},
-                        {"unjudged_in_boxes_with_depth", spread_json(unjudged_depth)},
+                        {"ms", spread(&orbslam2::FrameRecord::ms)},
+                        {"pipeline_ms", spread(&orbslam2::FrameRecord::pipeline_ms)},
+                        {"correspondences", spread(&orbslam2::FrameRecord::correspondences)},
+                        {"box_matches", spread(&orbslam2::FrameRecord::box_matches)},
+                        {"refused", spread(&orbslam2::FrameRecord::refused)},
+                        {"probation", spread(&orbslam2::FrameRecord::probation)},
+                        {"local_map_refused", spread(&orbslam2::FrameRecord::local_map_refused)},
+                        {"local_map_probation_kept", spread(&orbslam2::FrameRecord::local_map_probation_kept)},
+                        {"refused_matched", spread(&orbslam2::FrameRecord::refused_matched)},
+                        {"keypoints_in_boxes", spread(&orbslam2::FrameRecord::in_boxes)},
+                        {"unjudged_in_boxes", spread(&orbslam2::FrameRecord::unjudged_in_boxes)},
+                        {"unjudged_in_boxes_with_depth", spread(&orbslam2::FrameRecord::unjudged_with_depth)},
                         {"coarse_pose_failed_frames", coarse_failed}};
         if (const auto a = filters->rule_test_accuracy()) j["rule_test_accuracy"] = *a;
     }
