@@ -20,6 +20,7 @@
 #include <mlpslam/pose/residuals.hpp>
 
 #include <ceres/loss_function.h>
+#include <ceres/iteration_callback.h>
 #include <ceres/ordered_groups.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
@@ -35,10 +36,27 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <stop_token>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mlpslam {
+namespace detail {
+
+/// Ends a Ceres solve after the iteration in which a stop is requested (the estimate stays usable).
+class StopRequestedCallback final : public ceres::IterationCallback {
+public:
+    explicit StopRequestedCallback(std::stop_token stop) : stop_(std::move(stop)) {}
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+        return stop_.stop_requested() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+    }
+
+private:
+    std::stop_token stop_;
+};
+
+}  // namespace detail
 
 /// Local bundle adjustment on Ceres (satisfies LocalBundleAdjuster). Poses are 12-double blocks
 /// on LeftSe3Manifold (the pose solver's left twist), points 3-double blocks; keyframes with
@@ -68,7 +86,12 @@ public:
     /// when Ceres fails (NO_CONVERGENCE is a success: the iteration cap is ORB-SLAM2's).
     /// observation_inlier: from the final estimate; all 1 when !ok.
     /// @throws InvalidArgument for malformed input (check_bundle_problem), naming the entry.
-    BundleResult adjust(BundleProblem& problem);
+    BundleResult adjust(BundleProblem& problem) { return adjust(problem, std::stop_token{}); }
+    /// As adjust(problem), ending early once `stop` is requested (InterruptibleBundleAdjuster):
+    /// the pass that runs ends after its current iteration and the second pass is skipped, as
+    /// ORB-SLAM2's LocalBundleAdjustment does on mbAbortBA; the outlier flags and the write-back
+    /// come from the estimate reached. BundleResult::interrupted says so.
+    BundleResult adjust(BundleProblem& problem, std::stop_token stop);
 
 private:
     using Clock = std::chrono::steady_clock;
@@ -92,7 +115,7 @@ private:
     Check check(const BundleProblem& problem, std::size_t i) noexcept;
     double robust_cost(const BundleProblem& problem, std::span<const std::uint8_t> use) noexcept;
     bool run_pass(const BundleProblem& problem, std::span<const std::uint8_t> use, bool huber, int iterations,
-                  CeresBaPassReport& report);
+                  const std::stop_token& stop, CeresBaPassReport& report);
 
     CeresLocalBaConfig config_;
     std::unique_ptr<LeftSe3Manifold> manifold_;
@@ -114,7 +137,7 @@ private:
     std::vector<std::uint8_t> point_used_;
 };
 
-static_assert(LocalBundleAdjuster<CeresLocalBundleAdjuster>);
+static_assert(InterruptibleBundleAdjuster<CeresLocalBundleAdjuster>);
 
 inline CeresLocalBundleAdjuster::Check CeresLocalBundleAdjuster::check(const BundleProblem& problem,
                                                                        std::size_t i) noexcept {
@@ -149,7 +172,8 @@ inline double CeresLocalBundleAdjuster::robust_cost(const BundleProblem& problem
 }
 
 inline bool CeresLocalBundleAdjuster::run_pass(const BundleProblem& problem, std::span<const std::uint8_t> use,
-                                               bool huber, int iterations, CeresBaPassReport& report) {
+                                               bool huber, int iterations, const std::stop_token& stop,
+                                               CeresBaPassReport& report) {
     const auto start = Clock::now();
     report.ran = true;
     const std::size_t keyframes = problem.keyframe_poses.size();
@@ -206,6 +230,8 @@ inline bool CeresLocalBundleAdjuster::run_pass(const BundleProblem& problem, std
     options.num_threads = config_.num_threads;
     options.logging_type = ceres::SILENT;
     options.minimizer_progress_to_stdout = false;
+    detail::StopRequestedCallback stop_callback(stop);
+    if (stop.stop_possible()) options.callbacks.push_back(&stop_callback);
     ceres::Solver::Summary summary;
     ceres::Solve(options, &solver_problem, &summary);
 
@@ -220,7 +246,7 @@ inline bool CeresLocalBundleAdjuster::run_pass(const BundleProblem& problem, std
            std::all_of(point_blocks_.begin(), point_blocks_.end(), [](double v) { return std::isfinite(v); });
 }
 
-inline BundleResult CeresLocalBundleAdjuster::adjust(BundleProblem& problem) {
+inline BundleResult CeresLocalBundleAdjuster::adjust(BundleProblem& problem, std::stop_token stop) {
     const auto start = Clock::now();
     report_ = {};
     BundleResult result;
@@ -286,7 +312,7 @@ inline BundleResult CeresLocalBundleAdjuster::adjust(BundleProblem& problem) {
     report_.behind_at_start = n - first;
     if (first == 0) return finish("bundle adjustment: no observation has its point in front of its camera");
     result.initial_cost = robust_cost(problem, first_pass_);
-    if (!run_pass(problem, first_pass_, true, config_.first_pass_iterations, report_.passes[0]))
+    if (!run_pass(problem, first_pass_, true, config_.first_pass_iterations, stop, report_.passes[0]))
         return finish("bundle adjustment: Ceres failed in the first pass");
 
     // Pass 2: without the observations above the chi2 threshold or behind the camera.
@@ -299,9 +325,10 @@ inline BundleResult CeresLocalBundleAdjuster::adjust(BundleProblem& problem) {
         second += second_pass_[i];
     }
     report_.outliers_after_first_pass = first - second;
-    if (config_.second_pass_iterations > 0) {
+    result.interrupted = stop.stop_requested();
+    if (config_.second_pass_iterations > 0 && !result.interrupted) {
         if (second == 0) return finish("bundle adjustment: every observation is an outlier after the first pass");
-        if (!run_pass(problem, second_pass_, config_.huber_in_second_pass, config_.second_pass_iterations,
+        if (!run_pass(problem, second_pass_, config_.huber_in_second_pass, config_.second_pass_iterations, stop,
                       report_.passes[1]))
             return finish("bundle adjustment: Ceres failed in the second pass");
     }
@@ -315,6 +342,7 @@ inline BundleResult CeresLocalBundleAdjuster::adjust(BundleProblem& problem) {
     }
     result.final_cost = robust_cost(problem, first_pass_);
     result.iterations = report_.passes[0].iterations + report_.passes[1].iterations;
+    if (report_.passes[1].ran && report_.passes[1].termination == ceres::USER_SUCCESS) result.interrupted = true;
     for (std::size_t k = 0; k < keyframes; ++k)
         if (problem.keyframe_fixed[k] == 0) problem.keyframe_poses[k] = pose_from_block(pose_block(k));
     for (std::size_t p = 0; p < points; ++p)

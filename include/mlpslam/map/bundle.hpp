@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <stop_token>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,10 @@ struct BundleResult {
     /// <= 0, at the adjusted estimate). The map drops the outliers' observations.
     std::vector<std::uint8_t> observation_inlier;
     double solve_ms = 0;        ///< wall-clock time of adjust()
+    /// A stop was requested while it ran (InterruptibleBundleAdjuster): it ended early with the
+    /// estimate it had (still ok when that estimate is usable), as ORB-SLAM2's local BA aborts
+    /// when the tracker inserts a new keyframe.
+    bool interrupted = false;
 };
 
 /// A local bundle adjuster: adjusts `problem` in place.
@@ -72,5 +77,14 @@ template <class A>
 concept LocalBundleAdjuster = requires(A& adjuster, BundleProblem& problem) {
     { adjuster.adjust(problem) } -> std::same_as<BundleResult>;
 };
+
+/// A local bundle adjuster that can be asked to stop early: adjust(problem, stop) ends after the
+/// iteration in which `stop` is requested, with the estimate it has (BundleResult::interrupted).
+/// A BundleThread asks it to when the tracker needs the map for a new keyframe.
+template <class A>
+concept InterruptibleBundleAdjuster =
+    LocalBundleAdjuster<A> && requires(A& adjuster, BundleProblem& problem, std::stop_token stop) {
+        { adjuster.adjust(problem, stop) } -> std::same_as<BundleResult>;
+    };
 
 }  // namespace mlpslam

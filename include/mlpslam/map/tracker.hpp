@@ -5,12 +5,15 @@
 /// Per frame: the previous frame's map points carried over the frame-to-frame matches, the local
 /// window, the projection search, PoseOptimizer from the predicted pose, retirement by dynamic
 /// votes and by repeated pose outliers; then the keyframe decision, point creation, culling and
-/// local bundle adjustment through any LocalBundleAdjuster. Eigen only.
+/// local bundle adjustment through any LocalBundleAdjuster, inline, or on a BundleThread so that
+/// the tracker never waits for it (map/bundle_thread.hpp). Eigen only.
 /// @note docs/local_map.md; ORB-SLAM2 Tracking::TrackLocalMap, CreateNewKeyFrame and
-/// LocalMapping::Run (synchronous here).
+/// LocalMapping::Run (keyframe insertion and culling stay on the tracking thread: the map has one
+/// writer).
 
 #include <mlpslam/camera.hpp>
 #include <mlpslam/map/bundle.hpp>
+#include <mlpslam/map/bundle_thread.hpp>
 #include <mlpslam/map/bundle_window.hpp>
 #include <mlpslam/map/keyframe_policy.hpp>
 #include <mlpslam/map/local_map.hpp>
@@ -22,8 +25,9 @@
 #include <Eigen/Geometry>
 
 #include <chrono>
-#include <limits>
+#include <concepts>
 #include <cstddef>
+#include <limits>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -32,6 +36,16 @@
 #include <vector>
 
 namespace mlpslam {
+/// A local bundle adjuster that runs in the background (BundleThread): the tracker hands it a
+/// problem and takes the result back later instead of calling adjust().
+template <class A>
+concept BackgroundBundleAdjuster = LocalBundleAdjuster<A> && requires(A& a, BundleProblem& p) {
+    a.start(p);
+    { a.collect(p, true) } -> std::same_as<BundleResult>;
+    { a.busy() } -> std::same_as<bool>;
+    { a.finished() } -> std::same_as<bool>;
+};
+
 namespace detail {
 
 /// `m` with its rotation projected back onto SO(3) (a unit quaternion), so chained poses do not
@@ -79,12 +93,20 @@ struct MapTrackReport {
     bool keyframe = false;          ///< the frame became a keyframe
     std::size_t new_points = 0;     ///< points it created
     std::size_t culled = 0;         ///< recent points culled after it
-    bool bundle_adjusted = false;   ///< local BA ran and succeeded
-    std::size_t ba_outliers = 0;    ///< observations local BA dropped
-    std::string ba_failure;         ///< the adjuster's reason when it ran and failed
+    /// A local BA's result was written back in this frame: inline, the keyframe's own; in the
+    /// background, the one that finished since the last frame (or that a new keyframe collected).
+    bool ba_finished = false;
+    bool bundle_adjusted = false;   ///< ... and it succeeded
+    bool ba_interrupted = false;    ///< ... and a new keyframe cut it short (BundleResult::interrupted)
+    std::size_t ba_outliers = 0;    ///< observations it dropped
+    std::string ba_failure;         ///< the adjuster's reason when it failed
+    double ba_solve_ms = 0;         ///< its solve time (BundleResult::solve_ms), wherever it ran
     double track_ms = 0;            ///< carrying, window, search, pose, retirement, decision
     double mapping_ms = 0;          ///< keyframe insertion and culling
-    double ba_ms = 0;               ///< local BA (filling, solving, writing back)
+    /// Local BA's time on the tracking thread in this frame: inline, filling, solving and writing
+    /// back; in the background, filling, handing over, writing back and any wait for the worker.
+    double ba_ms = 0;
+    double ba_wait_ms = 0;          ///< background: of ba_ms, the time spent waiting for the worker
 };
 
 /// Tracks frames against a local map it builds. Poses are T_{camera<-world}; world = the first
@@ -104,11 +126,17 @@ public:
     /// (the prediction when tracking fails). The first frame becomes the first keyframe with a
     /// point per admitted stereo keypoint. A failed frame becomes a keyframe that seeds new points,
     /// so the map recovers.
+    /// With a BackgroundBundleAdjuster, a finished BA is written back first; a keyframe then
+    /// hands its window over and the frame goes on without waiting; a new keyframe while one is
+    /// still running interrupts it and writes it back before inserting itself; and while one runs,
+    /// mapping is not idle for the keyframe decision (KeyFramePolicy::mapping_idle), as ORB-SLAM2's.
     template <LocalBundleAdjuster Adjuster>
     const MapTrackReport& track(MapFrame& frame, std::span<const std::pair<int, int>> from_previous,
                                 const RigidMotion& predicted, Adjuster& adjuster) {
-        const auto t0 = Clock::now();
         report_ = MapTrackReport{};
+        if constexpr (BackgroundBundleAdjuster<Adjuster>)
+            if (adjuster.busy() && adjuster.finished()) collect_bundle(adjuster, false);
+        const auto t0 = Clock::now();
         frame.camera_from_world = detail::orthonormalized(predicted);
         if (map_.empty()) {
             report_.ok = true;
@@ -127,12 +155,27 @@ public:
         report_.dynamic_votes += stats.dynamic_votes;
         solve_pose(frame, predicted);
         retire_voted();
-        const bool keyframe = report_.ok ? need_keyframe(config_.keyframes, evidence(frame))
+        KeyFramePolicy policy = config_.keyframes;
+        if constexpr (BackgroundBundleAdjuster<Adjuster>) policy.mapping_idle = policy.mapping_idle && !adjuster.busy();
+        const bool keyframe = report_.ok ? need_keyframe(policy, evidence(frame))
                                          : frame.index > map_.keyframe(map_.last_keyframe()).frame_index;
         report_.track_ms = ms_since(t0);
         if (keyframe) insert_keyframe(frame, !report_.ok, adjuster);
         else previous_map_points_.assign(frame.map_points.begin(), frame.map_points.end());
         return report_;
+    }
+
+    /// Waits for a background BA still running and writes it back, so the map is final. Returns
+    /// whether there was one; last_report() then holds only that BA's fields. Nothing to do inline.
+    template <LocalBundleAdjuster Adjuster>
+    bool finish_mapping(Adjuster& adjuster) {
+        if constexpr (BackgroundBundleAdjuster<Adjuster>)
+            if (adjuster.busy()) {
+                report_ = MapTrackReport{};
+                collect_bundle(adjuster, false);
+                return true;
+            }
+        return false;
     }
 
     [[nodiscard]] const LocalMap& map() const noexcept { return map_; }
@@ -260,21 +303,46 @@ private:
         return e;
     }
 
+    // Writes a BA result back into the map and the report.
+    void write_back(const BundleResult& r) {
+        report_.ba_finished = true;
+        report_.bundle_adjusted = r.ok;
+        report_.ba_interrupted = r.interrupted;
+        report_.ba_solve_ms = r.solve_ms;
+        if (!r.ok) report_.ba_failure = r.failure;
+        report_.ba_outliers = bundle_.apply(map_, problem_, r);
+    }
+
+    // Takes the background BA back (asking it to stop early with `interrupt`) and writes it back.
+    template <class Adjuster>
+    void collect_bundle(Adjuster& adjuster, bool interrupt) {
+        const auto t0 = Clock::now();
+        double waited = 0;
+        const BundleResult r = adjuster.collect(problem_, interrupt, &waited);
+        write_back(r);
+        report_.ba_wait_ms += waited;
+        report_.ba_ms += ms_since(t0);
+    }
+
     template <class Adjuster>
     void insert_keyframe(MapFrame& frame, bool all_stereo, Adjuster& adjuster) {
+        if constexpr (BackgroundBundleAdjuster<Adjuster>)
+            if (adjuster.busy()) collect_bundle(adjuster, true);
         const auto t0 = Clock::now();
         const MapId kf = map_.add_keyframe(frame, all_stereo);
         report_.keyframe = true;
         report_.new_points = map_.last_created_points();
         report_.culled = map_.cull_recent_points(kf);
         report_.mapping_ms = ms_since(t0);
-        if constexpr (kRunsBundleAdjustment<Adjuster>) {
+        if constexpr (BackgroundBundleAdjuster<Adjuster>) {
             const auto t1 = Clock::now();
             bundle_.fill(map_, kf, window_, problem_);
-            const BundleResult r = adjuster.adjust(problem_);
-            report_.bundle_adjusted = r.ok;
-            if (!r.ok) report_.ba_failure = r.failure;
-            report_.ba_outliers = bundle_.apply(map_, problem_, r);
+            adjuster.start(problem_);
+            report_.ba_ms += ms_since(t1);
+        } else if constexpr (kRunsBundleAdjustment<Adjuster>) {
+            const auto t1 = Clock::now();
+            bundle_.fill(map_, kf, window_, problem_);
+            write_back(adjuster.adjust(problem_));
             report_.ba_ms = ms_since(t1);
         }
         const KeyFrame& k = map_.keyframe(kf);

@@ -5,8 +5,10 @@
 /// labels and fine pose); the labels then mark the frame's keypoints the filters refused, and
 /// LocalMapTracker (map/tracker.hpp) refines the pose against the local map from the pipeline's
 /// pose, decides keyframes, creates map points from admitted stereo keypoints only, culls, and
-/// runs local BA through the Adjuster. Part of mlpslam::opencv. See docs/local_map.md.
+/// runs local BA through the Adjuster, inline or on a thread of its own (LocalMapVoConfig::
+/// background_bundle_adjustment). Part of mlpslam::opencv. See docs/local_map.md.
 
+#include <mlpslam/map/bundle_thread.hpp>
 #include <mlpslam/map/bundle_window.hpp>
 #include <mlpslam/map/tracker.hpp>
 #include <mlpslam/types.hpp>
@@ -16,6 +18,7 @@
 
 #include <cstddef>
 #include <cstring>
+#include <optional>
 #include <span>
 #include <string_view>
 #include <utility>
@@ -27,6 +30,11 @@ namespace mlpslam::vo {
 struct LocalMapVoConfig {
     StereoVoConfig vo;            ///< the frame-to-frame part (frontend, fallbacks)
     LocalMapTrackerConfig map;    ///< the local map (its pyramid is set from vo.frontend)
+    /// Local BA runs on a BundleThread of its own: the tracker hands each keyframe's window over
+    /// and goes on; a new keyframe interrupts a BA still running (ORB-SLAM2's behaviour). The
+    /// trajectory then depends on how the two threads meet, so it varies from run to run. false
+    /// (default): local BA runs inline after each keyframe, the same bytes every run.
+    bool background_bundle_adjustment = false;
 };
 
 /// What LocalMapVo did with one frame: StereoVo's fields, then the map's.
@@ -45,7 +53,8 @@ struct LocalMapVoFrame : StereoVoFrame {
 
 /// Local-map stereo VO. `Pipeline` is a FilterPipeline, `Adjuster` a LocalBundleAdjuster (the
 /// Ceres one of mlpslam/ceres/local_ba.hpp) or NoBundleAdjustment (no local BA; the frames say
-/// so in bundle_adjustment). Poses are T_{world<-camera}, world = the first camera.
+/// so in bundle_adjustment). Poses are T_{world<-camera}, world = the first camera. Not movable
+/// (a background BA thread holds the adjuster's address); destroying it stops that thread.
 template <class Pipeline, class Adjuster = NoBundleAdjustment>
     requires LocalBundleAdjuster<Adjuster>
 class LocalMapVo {
@@ -53,7 +62,12 @@ public:
     /// @throws InvalidArgument when the camera or the settings cannot be used.
     LocalMapVo(StereoCamera camera, LocalMapVoConfig config, Pipeline pipeline, Adjuster adjuster = {})
         : vo_(camera, config.vo, std::move(pipeline)), tracker_(camera, with_pyramid(config)),
-          adjuster_(std::move(adjuster)) {}
+          adjuster_(std::move(adjuster)) {
+        if constexpr (kRunsBundleAdjustment<Adjuster>)
+            if (config.background_bundle_adjustment) background_.emplace(adjuster_);
+    }
+    LocalMapVo(const LocalMapVo&) = delete;
+    LocalMapVo& operator=(const LocalMapVo&) = delete;
 
     /// Tracks the next stereo pair, as StereoVo::track.
     const LocalMapVoFrame& track(const cv::Mat& left, const cv::Mat& right, std::span<const ObjectBox> boxes,
@@ -63,7 +77,8 @@ public:
         static_cast<StereoVoFrame&>(result_) = f;
         fill_map_frame(left.cols, left.rows, f.index, boxes, box_is_moving);
         const RigidMotion predicted = vo_.poses().back().inverse();
-        const MapTrackReport& r = tracker_.track(frame_, vo_.keypoint_pairs(), predicted, adjuster_);
+        const MapTrackReport& r = background_ ? tracker_.track(frame_, vo_.keypoint_pairs(), predicted, *background_)
+                                              : tracker_.track(frame_, vo_.keypoint_pairs(), predicted, adjuster_);
         vo_.correct_last_pose(frame_.camera_from_world.inverse());
         result_.map = r;
         result_.map_tracked = r.ok;
@@ -92,7 +107,13 @@ public:
     [[nodiscard]] const LocalMap& map() const noexcept { return tracker_.map(); }
     [[nodiscard]] Pipeline& pipeline() noexcept { return vo_.pipeline(); }
     [[nodiscard]] const StereoCamera& camera() const noexcept { return vo_.camera(); }
+    /// The adjuster; with a background BA, only between finish_mapping() and the next track().
     [[nodiscard]] Adjuster& adjuster() noexcept { return adjuster_; }
+    /// Local BA runs on its own thread.
+    [[nodiscard]] bool background_bundle_adjustment() const noexcept { return background_.has_value(); }
+    /// Waits for a background BA still running and writes it back, so map() is final; returns
+    /// whether there was one (LocalMapTracker::finish_mapping).
+    bool finish_mapping() { return background_ && tracker_.finish_mapping(*background_); }
 
 private:
     static LocalMapTrackerConfig with_pyramid(const LocalMapVoConfig& config) {
@@ -158,6 +179,7 @@ private:
     StereoVo<Pipeline> vo_;
     LocalMapTracker tracker_;
     Adjuster adjuster_;
+    std::optional<BundleThread<Adjuster>> background_;  // after adjuster_: stopped before it goes
     MapFrame frame_;
     std::vector<std::uint8_t> judged_;
     LocalMapVoFrame result_;
