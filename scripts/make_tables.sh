@@ -46,7 +46,7 @@ one_run() {  # name gt tag mode detector-args... -- source-args...
   esac
   local base="$runs/${name}__${tag}__${mode}"
   echo "== $name $tag $mode" >&2
-  "$bin" --quiet run "$@" --mode "$mode" "${extra[@]}" "${det[@]}" --out "$base.txt" --json > "$base.json"
+  "$bin" --quiet run --threads 1 "$@" --mode "$mode" "${extra[@]}" "${det[@]}" --out "$base.txt" --json > "$base.json"
   "$bin" --quiet eval --gt "$gt" --est "$base.txt" --rpe-step 10 --json > "$base.eval10.json"
 }
 

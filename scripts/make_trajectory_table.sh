@@ -35,7 +35,7 @@ run_sequence() {  # name, gt file, figure frame, then the source arguments of `m
       mlp) extra=(--model "$model_errors") ;;
       epipolar|pointslot|cfp) extra=(--fit-on "$fit_on") ;;
     esac
-    "$bin" --quiet run "$@" --tracker frame --mode "$m" "${extra[@]}" --out "$runs/${name}_$m.txt" --json > "$runs/${name}_$m.json"
+    "$bin" --quiet run --threads 1 "$@" --tracker frame --mode "$m" "${extra[@]}" --out "$runs/${name}_$m.txt" --json > "$runs/${name}_$m.json"
     plots+=("$m=$runs/${name}_$m.txt")
   done
   "$py" scripts/plot_trajectories.py --gt "$gt" --out "docs/figures/trajectories_${name}.png" \

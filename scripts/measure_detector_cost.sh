@@ -30,7 +30,7 @@ for m in "${modes[@]}"; do
   for d in ideal "${seeds[@]}"; do
     det=(--detector ideal); [[ $d != ideal ]] && det=(--detector noisy --detector-seed "$d")
     echo "== $m ${det[*]}" >&2
-    "$bin" --quiet run "${source_args[@]}" --mode "$m" "${extra[@]}" "${det[@]}" \
+    "$bin" --quiet run --threads 1 "${source_args[@]}" --mode "$m" "${extra[@]}" "${det[@]}" \
       --out "$runs/${m}_$d.txt" --json > "$runs/${m}_$d.json"
   done
 done
@@ -40,7 +40,7 @@ for m in oracle boxdrop boxes full; do
   [[ $m == full ]] && extra=(--model "$model_plus")
   for d in "${seeds[@]}"; do
     echo "== $m heavy --detector-seed $d" >&2
-    "$bin" --quiet run "${source_args[@]}" --mode "$m" "${extra[@]}" --detector noisy --detector-seed "$d" "${heavy[@]}" \
+    "$bin" --quiet run --threads 1 "${source_args[@]}" --mode "$m" "${extra[@]}" --detector noisy --detector-seed "$d" "${heavy[@]}" \
       --out "$runs/${m}_heavy_$d.txt" --json > "$runs/${m}_heavy_$d.json"
   done
 done

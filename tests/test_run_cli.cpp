@@ -86,13 +86,27 @@ TEST_CASE("mlpslam run writes the same trajectory twice and draws its labels", "
     const auto dir = scratch("mlpslam_test_run_determinism");
     std::string out, err;
     const auto a = (dir / "a.txt").string(), b = (dir / "b.txt").string(), png = (dir / "f.png").string();
-    REQUIRE(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--mode", "boxes", "--frames", "5",
-                     "--out", a, "--figure", "3", "--figure-out", png},
+    // --threads 1: one thread, the same bytes every run
+    REQUIRE(run_cli({"run", "--threads", "1", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--mode", "boxes",
+                     "--frames", "5", "--out", a, "--figure", "3", "--figure-out", png},
                     out, err) == 0);
-    REQUIRE(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--mode", "boxes", "--frames", "5",
-                     "--out", b},
+    REQUIRE(run_cli({"run", "--threads", "1", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--mode", "boxes",
+                     "--frames", "5", "--out", b},
                     out, err) == 0);
     CHECK(slurp(a) == slurp(b));
+    // the default, two threads (local BA in the background), paced as a camera: says so and times it
+    REQUIRE(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--mode", "boxes", "--frames", "8",
+                     "--rate", "20", "--out", b, "--json"},
+                    out, err) == 0);
+    const auto j = nlohmann::json::parse(out);
+    CHECK(j["threads"] == 2);
+    CHECK(j["rate_hz"] == 20.0);
+    CHECK(j["wall_s"].get<double>() >= 7.0 / 20.0);  // frame 7 is not handed over before 0.35 s
+    CHECK(j["ms"]["latency"]["median"].get<double>() > 0);
+    CHECK(j["local_map"]["local_ba_runs"].get<int>() >= 1);
+    CHECK(j["local_map"]["local_ba_interrupted"].get<int>() >= 0);
+    CHECK(run_cli({"run", "--threads", "3", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--out", b}, out, err) ==
+          cli::kExitBadInput);
     const cv::Mat figure = cv::imread(png, cv::IMREAD_COLOR);
     REQUIRE_FALSE(figure.empty());
     CHECK(figure.cols == 1242);

@@ -310,7 +310,7 @@ TEST_CASE("the suite plan: simulations then runs, the right flags, resume of com
     CHECK(none.output == fs::path("build/suite/runs/parked/1/none.json"));
     CHECK(none.command ==
           "mkdir -p build/suite/runs/parked/1 build/suite/data/trajectories/parked_s1_f20 && build/release/bin/mlpslam "
-          "--quiet run --kitti-odom build/suite/data/parked_s1_f20 --seq 00 --mode none --json --out "
+          "--quiet run --threads 1 --kitti-odom build/suite/data/parked_s1_f20 --seq 00 --mode none --json --out "
           "build/suite/data/trajectories/parked_s1_f20/none.txt > build/suite/runs/parked/1/none.json.tmp && mv "
           "build/suite/runs/parked/1/none.json.tmp build/suite/runs/parked/1/none.json");
     CHECK_THAT(plan.run[1].command, Contains("--mode mlp --model data/models/mlp_kitti_0001_k1.txt --json"));

@@ -185,11 +185,11 @@ TEST_CASE("mlpslam suite plan: one shell line per job, completed runs and presen
     CHECK_THAT(lines[1], Contains("bin/mlpslam --quiet simulate --out " + (data / "parked_s1_f20.tmp").string() +
                                   " --seq 00 --scenario parked --frames 20 --seed 1 > /dev/null && mv -T "));
     CHECK(lines[3] == "# run");
-    CHECK_THAT(lines[4], Contains("bin/mlpslam --quiet run --kitti-odom " + (data / "parked_s1_f20").string() +
+    CHECK_THAT(lines[4], Contains("bin/mlpslam --quiet run --threads 1 --kitti-odom " + (data / "parked_s1_f20").string() +
                                   " --seq 00 --mode none --json --out "));
     CHECK_THAT(lines[5], Contains("--mode mlp --model /repo/data/models/mlp_kitti_0001_k1.txt --json"));
     CHECK_THAT(lines[6], Contains("--mode epipolar --fit-on /repo/data/kitti_raw_2011_09_26_0001_k1.csv --json"));
-    CHECK_THAT(lines[10], Contains("run --kitti-raw ../shared/data/kitti_raw/2011_09_26 --drive "
+    CHECK_THAT(lines[10], Contains("run --threads 1 --kitti-raw ../shared/data/kitti_raw/2011_09_26 --drive "
                                    "2011_09_26_drive_0001_sync --first 0 --mode none"));
     CHECK_THAT(lines[4], Contains(" > " + (runs / "parked" / "1" / "none.json.tmp").string() + " && mv "));
 

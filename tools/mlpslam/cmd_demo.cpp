@@ -33,6 +33,7 @@ struct DemoOptions {
     std::size_t frames = 100;
     std::size_t seeds = 3;
     int features = 2000;
+    int threads = 2;
     bool keep = false;
     bool json = false;
 };
@@ -60,6 +61,7 @@ void demo(Context& context, const DemoOptions& o) {
     }
     config.model = o.model.empty() ? default_model() : load_mlp(o.model);
     config.features = o.features;
+    config.threads = o.threads;
     config.out_dir = o.out_dir;
     config.data_dir = o.data_dir;
     config.keep_data = o.keep || !o.data_dir.empty();
@@ -166,6 +168,11 @@ const Register demo_command{"demo", [](CLI::App& app, Context& context) {
     cmd->add_option("--frames", o->frames, "Frames per simulated sequence (10 Hz)")->capture_default_str();
     cmd->add_option("--seeds", o->seeds, "Seeds per scenario (1..N)")->capture_default_str();
     cmd->add_option("--features", o->features, "ORB features per image")->check(CLI::Range(100, 100000))->capture_default_str();
+    cmd->add_option("--threads", o->threads,
+                    "2: right image and local BA on threads of their own, as live (runs vary a little); 1: the same "
+                    "numbers every time")
+        ->check(CLI::Range(1, 2))
+        ->capture_default_str();
     cmd->add_option("--model", o->model, std::string("MLP weights for full (default: the shipped ") + kDefaultModelName + ")");
     cmd->add_flag("--keep", o->keep, "Keep the simulated sequences (their folder is printed)");
     cmd->add_option("--data-dir", o->data_dir,

@@ -45,6 +45,8 @@ struct RunCommandOptions {
     std::size_t first = 0;
     std::size_t frames = 0;
     std::uint64_t seed = 0;
+    int threads = 2;
+    double rate_hz = 0.0;
     long figure_frame = -1;
     std::string figure_out;
     bool json = false;
@@ -85,7 +87,8 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
     const double mean_inliers =
         run.frames.size() > 1 ? static_cast<double>(fine_inliers) / static_cast<double>(run.frames.size() - 1) : 0.0;
     if (o.json) {
-        nlohmann::json j{{"sequence", sequence.name}, {"mode", o.mode}, {"tracker", o.tracker}, {"frames", run.frames.size()},
+        nlohmann::json j{{"sequence", sequence.name}, {"mode", o.mode}, {"tracker", o.tracker}, {"threads", o.threads}, {"rate_hz", o.rate_hz},
+                         {"frames", run.frames.size()}, {"wall_s", run.wall_s},
                          {"out", o.out},              {"failures", nlohmann::json::array()},
                          {"descriptor_fallbacks", fallbacks}, {"mean_fine_inliers", mean_inliers},
                          {"detector", detector_json(o, detector)}};
@@ -104,6 +107,8 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
             j["local_map"] = {{"keyframes", last.keyframes}, {"map_points", last.map_points},
                               {"bundle_adjustment", run.bundle_adjustment},
                               {"local_ba_ms_per_keyframe", {{"median", ba.median_ms}, {"p90", ba.p90_ms}}},
+                              {"local_ba_runs", run.local_ba_count()},
+                              {"local_ba_interrupted", run.local_ba_interrupted()},
                               {"map_failures", nlohmann::json::array()}};
             for (const auto& f : run.map_failures)
                 j["local_map"]["map_failures"].push_back({{"frame", f.frame}, {"reason", f.reason}});
@@ -131,7 +136,8 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
         return;
     }
     auto& out = context.out;
-    out << "sequence: " << sequence.name << "  mode: " << o.mode << "  frames: " << run.frames.size() << '\n';
+    out << "sequence: " << sequence.name << "  mode: " << o.mode << "  frames: " << run.frames.size()
+        << "  threads: " << o.threads << "  wall time: " << run.wall_s << " s\n";
     out << "trajectory: " << o.out << '\n';
     out << "detector: " << detector_json(o, detector).dump() << '\n';
     out << "failed frames: " << run.failures.size();
@@ -142,7 +148,11 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
     if (run.local_map)
         out << "local map: " << run.frames.back().keyframes << " keyframes, " << run.frames.back().map_points
             << " map points, " << run.map_failures.size() << " frames not tracked on the map, local BA "
-            << (run.bundle_adjustment ? "on" : "off (no adjuster in this build)") << '\n';
+            << (run.bundle_adjustment ? "on" : "off (no adjuster in this build)");
+    if (run.local_map && run.bundle_adjustment)
+        out << " (" << run.local_ba_count() << " adjustments, " << run.local_ba_interrupted()
+            << " cut short by a new keyframe, " << (o.threads > 1 ? "on their own thread" : "inline") << ")";
+    if (run.local_map) out << '\n';
     if (run.peak_rss_mb > 0) out << "peak resident memory: " << std::lround(run.peak_rss_mb) << " MB\n";
     if (eval) {
         out << "ate_rmse_m: " << eval->ate_rmse_m << "  rpe_trans_m: " << eval->rpe.translation_rmse_m
@@ -195,6 +205,7 @@ void run_command(Context& context, const RunCommandOptions& o) {
     config.features = o.features;
     config.max_depth_m = o.max_depth_m;
     config.seed = o.seed;
+    config.threads = o.threads;
     config.detector = o.detector_config;
     config.validate();
     check_output(o.out, "--out");
@@ -207,6 +218,7 @@ void run_command(Context& context, const RunCommandOptions& o) {
                               std::to_string(sequence.size() - 1) + ")");
     Progress progress(context, "run " + o.mode, sequence.size());
     vo::RunOptions ro;
+    ro.rate_hz = o.rate_hz;
     ro.progress = [&](std::size_t done, std::size_t) { progress.update(done); };
     if (!o.figure_out.empty()) {
         ro.on_frame = [&](std::size_t t, const opencv::StereoImages& images, const FrameData& frame) {
@@ -254,6 +266,15 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
     cmd->add_option("--first", o->first, "First frame to run")->capture_default_str();
     cmd->add_option("--frames", o->frames, "Frames to run (0: all)")->capture_default_str();
     cmd->add_option("--seed", o->seed, "Seed of the RANSAC initialiser")->capture_default_str();
+    cmd->add_option("--threads", o->threads,
+                    "2: right image extracted on a second thread, local BA on its own (no frame waits for it; "
+                    "runs vary a little); 1: one thread, the same trajectory every run")
+        ->check(CLI::Range(1, 2))
+        ->capture_default_str();
+    cmd->add_option("--rate", o->rate_hz,
+                    "Hand the frames over at this many per second, as a camera would (KITTI: 10); 0: as fast as it goes")
+        ->check(finite_non_negative())
+        ->capture_default_str();
     cmd->add_option("--figure", o->figure_frame, "Frame to draw with its labels (static blue, dynamic yellow)");
     cmd->add_option("--figure-out", o->figure_out, "PNG of the --figure frame");
     cmd->add_flag("--json", o->json, "Print one JSON object");

@@ -52,6 +52,10 @@ struct DemoConfig {
     std::vector<FilterMode> modes{FilterMode::None, FilterMode::Oracle, FilterMode::BoxDrop, FilterMode::Full};
     MlpModel model;                      ///< the classifier of the modes mlp and full
     int features = 2000;                 ///< ORB features per image
+    /// VoRunConfig::threads of every run: 2 (default) extracts the right image and runs local BA on
+    /// threads of their own, as a live system would (the numbers then vary a little from one demo
+    /// to the next); 1 gives the same bytes every time.
+    int threads = 2;
     std::filesystem::path out_dir;       ///< the trajectory plot and the figure go here (created)
     /// Where the sequences are simulated; empty: a new folder under the system's temporary folder.
     std::filesystem::path data_dir;
@@ -182,6 +186,7 @@ template <LocalBundleAdjuster Adjuster = NoBundleAdjustment>
         VoRunConfig r;
         r.mode = m;
         r.features = config.features;
+        r.threads = config.threads;
         const std::string name(to_string(m));
         if (rule_of(m)) throw InvalidArgument("demo: mode '" + name + "' is a rule, which needs a CSV to fit on");
         if (uses_mlp(m)) {

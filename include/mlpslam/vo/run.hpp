@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -24,6 +25,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 namespace mlpslam::vo {
@@ -40,16 +42,21 @@ enum class RunModule : std::uint8_t {
     Classifier,
     FinePose,
     TrackLocalMap,   ///< local-map VO: window, projection search, pose, keyframe insertion, culling
-    LocalBa,         ///< local-map VO: local bundle adjustment (0 on frames that are no keyframe)
+    /// local-map VO: local bundle adjustment on the tracking thread (inline: the whole BA, on
+    /// keyframes; with a background BA: filling, handing over, writing back, waiting)
+    LocalBa,
     FilterOverhead,  ///< depth filter + error features + box context + classifier + fine pose
     Tracking,        ///< everything but local BA: the tracking step
-    Total,           ///< everything the frame cost, image decoding excluded
+    Total,           ///< tracking + local_ba: everything the frame cost the tracking thread
+    /// The VO's track() by the wall clock: images in, pose out (image decoding excluded). With a
+    /// parallel extraction or a background BA it is less than `total`'s sum of stages.
+    Latency,
 };
-inline constexpr std::size_t kRunModuleCount = 14;
+inline constexpr std::size_t kRunModuleCount = 15;
 inline constexpr std::array<std::string_view, kRunModuleCount> kRunModuleNames{
     "extraction",  "stereo_matching", "temporal_matching", "depth_filter",    "coarse_pose",
     "error_features", "box_context", "classifier",      "fine_pose",         "track_local_map",
-    "local_ba",    "filter_overhead", "tracking",        "total"};
+    "local_ba",    "filter_overhead", "tracking",        "total",             "latency"};
 
 /// One frame of a run.
 struct RunFrame {
@@ -73,6 +80,11 @@ struct RunFrame {
     /// The pipeline's pose failed because the points did not constrain the translation
     /// (PoseFailure::TranslationUnobservable): the frame went on from the motion model.
     bool translation_unobservable = false;
+    /// local-map VO: a local BA was written back in this frame (MapTrackReport::ba_finished),
+    /// its solve time wherever it ran, and whether a new keyframe cut it short
+    bool ba_finished = false;
+    double ba_solve_ms = 0;
+    bool ba_interrupted = false;
     std::array<double, kRunModuleCount> ms{};  ///< by RunModule
 };
 
@@ -125,13 +137,26 @@ struct SequenceRun {
     /// where unknown): what the map and the buffers cost, with everything else the process holds.
     double peak_rss_mb = 0.0;
 
-    /// Median and 90th percentile of the local-BA time over the keyframes (frame 0 excluded).
+    /// The run by the wall clock, image decoding included, seconds.
+    double wall_s = 0.0;
+
+    /// Median and 90th percentile of the local BAs' solve times (RunFrame::ba_solve_ms, inline or
+    /// in the background), over the BAs written back.
     [[nodiscard]] ModuleTime local_ba_per_keyframe() const {
         std::vector<double> v;
-        for (std::size_t f = 1; f < frames.size(); ++f)
-            if (frames[f].keyframe) v.push_back(frames[f].ms[static_cast<std::size_t>(RunModule::LocalBa)]);
+        for (const RunFrame& f : frames)
+            if (f.ba_finished) v.push_back(f.ba_solve_ms);
         if (v.empty()) return {};
         return {median_in_place(std::span<double>(v)), quantile_in_place(std::span<double>(v), 0.9)};
+    }
+
+    /// Local BAs written back, and of them those a new keyframe cut short.
+    [[nodiscard]] std::size_t local_ba_count() const noexcept {
+        return static_cast<std::size_t>(std::count_if(frames.begin(), frames.end(), [](const RunFrame& f) { return f.ba_finished; }));
+    }
+    [[nodiscard]] std::size_t local_ba_interrupted() const noexcept {
+        return static_cast<std::size_t>(
+            std::count_if(frames.begin(), frames.end(), [](const RunFrame& f) { return f.ba_interrupted; }));
     }
 
     /// RunFrame::translation_sigma_m over the frames after the first that solved a pose: how well
@@ -175,6 +200,11 @@ struct SequenceRun {
 /// Settings of run_sequence.
 struct RunOptions {
     bool score_labels = true;  ///< score live labels when the sequence has 3-D objects
+    /// Frames per second at which frames are handed to the VO, as a camera would (frame t not
+    /// before t / rate_hz after the first; its images are read before that); 0: as fast as it
+    /// goes. At the camera's rate, `latency` is what a live system sees: a background thread then
+    /// works while the tracker waits for the next image, not against it.
+    double rate_hz = 0.0;
     /// Called after each frame with (frames done, frames in all).
     std::function<void(std::size_t, std::size_t)> progress;
     /// Called after each frame with its index, its images and the frame the pipeline labelled
@@ -186,15 +216,22 @@ struct RunOptions {
 /// @throws DataError from the image readers; InvalidArgument from the VO.
 template <class Vo>
 [[nodiscard]] SequenceRun run_sequence(const StereoSequence& sequence, Vo& vo, const RunOptions& options = {}) {
+    using Clock = std::chrono::steady_clock;
+    const auto run_start = Clock::now();
     SequenceRun run;
     if (options.score_labels && sequence.objects && sequence.has_ground_truth()) run.score.emplace();
     static const std::vector<ObjectBox> no_boxes;
     static const std::vector<std::uint8_t> no_flags;
     for (std::size_t t = 0; t < sequence.size(); ++t) {
         const opencv::StereoImages images = sequence.load_images(t);
+        if (options.rate_hz > 0)
+            std::this_thread::sleep_until(run_start + std::chrono::duration_cast<Clock::duration>(
+                                                          std::chrono::duration<double>(static_cast<double>(t) / options.rate_hz)));
         const auto& boxes = sequence.has_boxes() ? sequence.boxes[t] : no_boxes;
         const auto& moving = sequence.has_boxes() ? sequence.box_is_moving[t] : no_flags;
+        const auto track_start = Clock::now();
         const auto& r = vo.track(images.left, images.right, boxes, moving);
+        const double latency_ms = std::chrono::duration<double, std::milli>(Clock::now() - track_start).count();
         RunFrame f;
         f.index = t;
         f.tracked = r.tracked;
@@ -228,6 +265,9 @@ template <class Vo>
             f.map_inliers = r.map_inliers;
             f.keyframes = r.keyframes;
             f.map_points = r.map_points;
+            f.ba_finished = r.map.ba_finished;
+            f.ba_solve_ms = r.map.ba_solve_ms;
+            f.ba_interrupted = r.map.ba_interrupted;
             if (r.map_tracked) f.translation_sigma_m = r.map.translation_sigma_m;
             if (t > 0 && !r.map_tracked) run.map_failures.push_back({t, std::string(r.map_failure)});
         }
@@ -236,6 +276,7 @@ template <class Vo>
         const double tracking = r.frontend.extraction_ms + r.frontend.stereo_ms + r.frontend.temporal_ms + s.total_ms + map_ms;
         set(RunModule::Tracking, tracking);
         set(RunModule::Total, tracking + ba_ms);
+        set(RunModule::Latency, latency_ms);
         if (!r.tracked) {
             std::string reason(r.failure);
             if (r.report.fine.failure == PoseFailure::TranslationUnobservable) {
@@ -257,6 +298,7 @@ template <class Vo>
     }
     run.poses = vo.poses();
     run.peak_rss_mb = peak_resident_memory_mb();
+    run.wall_s = std::chrono::duration<double>(Clock::now() - run_start).count();
     return run;
 }
 

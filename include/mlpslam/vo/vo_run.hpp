@@ -68,6 +68,12 @@ struct VoRunConfig {
     DetectorStandInConfig detector;
     /// See docs/local_map.md for the numbers behind the default.
     TrackerKind tracker = TrackerKind::LocalMap;
+    /// 1: everything on the caller's thread (the two images extracted one after the other, local
+    /// BA inline after each keyframe): the same bytes every run. 2: the right image extracted on
+    /// a second thread and local BA on a thread of its own (LocalMapVoConfig::
+    /// background_bundle_adjustment), so no frame waits for BA; the trajectory then varies a
+    /// little from run to run. `mlpslam run` and the demo use 2, tests and the suite 1.
+    int threads = 1;
 
     /// @throws InvalidArgument for a rule mode without a CSV to fit on, an MLP mode without a
     /// model, features out of [100, 100000], a negative or non-finite depth, or a bad detector
@@ -83,6 +89,7 @@ struct VoRunConfig {
             throw InvalidArgument("features per image " + std::to_string(features) + " is outside [100, 100000]");
         if (!(max_depth_m >= 0.0) || max_depth_m == std::numeric_limits<double>::infinity())
             throw InvalidArgument("max depth " + std::to_string(max_depth_m) + " m is not finite and >= 0");
+        if (threads != 1 && threads != 2) throw InvalidArgument("threads " + std::to_string(threads) + " is not 1 or 2");
     }
 };
 
@@ -152,12 +159,14 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
     vo::StereoVoConfig vc;
     vc.frontend.features = config.features;
     vc.frontend.max_depth_m = static_cast<float>(config.max_depth_m);
+    vc.frontend.parallel_extraction = config.threads > 1;
     if (config.tracker == TrackerKind::FrameToFrame) {
         vo::StereoVo vo(sequence.camera, vc, std::move(pipeline));
         return run_sequence(sequence, vo, options);
     }
     vo::LocalMapVoConfig mc;
     mc.vo = vc;
+    mc.background_bundle_adjustment = config.threads > 1;
     vo::LocalMapVo vo(sequence.camera, mc, std::move(pipeline), std::move(adjuster));
     return run_sequence(sequence, vo, options);
 }

@@ -131,7 +131,7 @@ struct SuitePlan {
                 fs::path tmp = json;
                 tmp += ".tmp";
                 std::string c = "mkdir -p " + q(json.parent_path()) + " " + q(traj.parent_path()) + " && " + bin +
-                                " --quiet run ";
+                                " --quiet run --threads 1 ";
                 if (e.is_drive())
                     c += "--kitti-raw " + q(paths.kitti_raw_root / e.date_dir) + " --drive " + shell_quote(e.name) +
                          " --first " + std::to_string(rep);
