@@ -10,10 +10,13 @@
 #include "shared_data.hpp"
 
 #include <mlpslam/opencv/orb/extractor.hpp>
+#include <mlpslam/random.hpp>
 
 #include <opencv2/core/version.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -142,4 +145,42 @@ TEST_CASE("ORB extractor output matches the checksums recorded before the stages
         CHECK(keypoint_checksum(kps) == e.keypoints);
         CHECK(descriptor_checksum(desc) == e.descriptors);
     }
+}
+
+TEST_CASE("quadtree and orientation give the unoptimised ones' results on ties and clusters", "[frontend][orb]") {
+    namespace now = mlpslam::opencv::detail;
+    namespace before = mlpslam::test::orb_reference::detail;
+    mlpslam::Rng rng(21);
+    now::QuadtreeScratch scratch;  // reused across the cases, as the extractor reuses it
+    for (int trial = 0; trial < 200; ++trial) {
+        INFO("trial " << trial);
+        // Clusters, repeated positions (whole pixels) and few distinct responses: many ties.
+        std::vector<cv::KeyPoint> kps;
+        const int n = 1 + static_cast<int>(rng.uniform_index(600));
+        for (int i = 0; i < n; ++i) {
+            const bool clustered = rng.uniform() < 0.5;
+            const float x = clustered ? static_cast<float>(rng.uniform_index(8)) : static_cast<float>(rng.uniform(0, 640));
+            const float y = clustered ? static_cast<float>(rng.uniform_index(8)) : static_cast<float>(rng.uniform(0, 200));
+            kps.emplace_back(cv::Point2f(x, y), 7.0f, -1.0f, static_cast<float>(rng.uniform_index(4)));
+        }
+        const int target = static_cast<int>(rng.uniform_index(static_cast<std::uint64_t>(n) + 20));
+        std::vector<cv::KeyPoint> a = kps, b = kps;
+        now::distribute_quadtree(a, target, 0, 0, 640, 200, scratch);
+        before::distribute_quadtree(b, target, 0, 0, 640, 200);
+        require_same_bits(a, cv::Mat(), b, cv::Mat());
+    }
+    // Orientation on a random image, at every position a keypoint of the drive's size can take.
+    cv::Mat image(80, 90, CV_8UC1);
+    cv::randu(image, 0, 256);
+    std::array<int, now::kOrbHalfPatch + 1> half{};
+    for (int v = 0; v <= now::kOrbHalfPatch; ++v)
+        half[static_cast<std::size_t>(v)] = static_cast<int>(std::floor(
+            std::sqrt(static_cast<double>(now::kOrbHalfPatch * now::kOrbHalfPatch - v * v)) + 0.5));
+    for (int y = now::kOrbHalfPatch; y < image.rows - now::kOrbHalfPatch; ++y)
+        for (int x = now::kOrbHalfPatch; x < image.cols - now::kOrbHalfPatch; ++x) {
+            const cv::Point2f p(static_cast<float>(x) + 0.25f, static_cast<float>(y) - 0.25f);
+            const float a = now::intensity_centroid_angle_deg(image, p, half);
+            const float b = before::intensity_centroid_angle_deg(image, p, half);
+            REQUIRE(std::memcmp(&a, &b, sizeof a) == 0);
+        }
 }

@@ -120,7 +120,7 @@ public:
             detail::distribute_quadtree(level_kps_[static_cast<std::size_t>(l)], per_level_[static_cast<std::size_t>(l)],
                                         static_cast<float>(detail::kOrbEdge), static_cast<float>(detail::kOrbEdge),
                                         static_cast<float>(img.cols - detail::kOrbEdge),
-                                        static_cast<float>(img.rows - detail::kOrbEdge));
+                                        static_cast<float>(img.rows - detail::kOrbEdge), quadtree_);
         }
     }
 
@@ -175,6 +175,7 @@ private:
     cv::Ptr<cv::ORB> orb_;
     std::vector<std::vector<cv::KeyPoint>> level_kps_;  ///< per level, from detect() to describe()
     std::vector<cv::Mat> level_descriptors_;            ///< per level, describe()'s scratch
+    detail::QuadtreeScratch quadtree_;  ///< distribute()'s scratch
     std::vector<cv::KeyPoint> cell_kps_;
     std::vector<int> cell_count_;
 };
