@@ -1,12 +1,8 @@
 #pragma once
-// The ORB extractor as it was before its stages were made faster (commit f729989, unchanged but
-// for the namespace): the reference that tests/test_orb_stages.cpp holds the library's
-// OrbExtractor to, bit for bit. Used by the tests only; do not optimise it.
-//
-// OrbExtractor: ORB features spread over the image the way ORB-SLAM2's ORBextractor spreads
-// them (FAST at a high threshold with low-threshold re-detection in empty cells, a quadtree
-// keeping the strongest corner per node, intensity-centroid orientation), on an image pyramid.
-// Written from ORB-SLAM2's published behaviour; no code of it is copied.
+// The quadtree distribution and the intensity-centroid orientation of the ORB extractor as they
+// were before they were made faster (commit f729989, unchanged but for the namespace): the
+// reference that tests/test_orb_stages.cpp holds the library's two functions to, bit for bit.
+// Used by the tests only; do not optimise it.
 
 #include <mlpslam/opencv/orb/frame.hpp>
 
@@ -30,25 +26,6 @@ namespace detail {
 inline constexpr int kOrbEdge = 19;
 /// Radius of the intensity-centroid orientation patch (ORB's 31x31 patch).
 inline constexpr int kOrbHalfPatch = 15;
-/// Side of the grid cells in which FAST falls back to the low threshold (ORB-SLAM2's W).
-inline constexpr int kFastCellPx = 30;
-
-/// Number of features per pyramid level: a geometric series with ratio 1 / scale_factor summing to
-/// `total` (ORB-SLAM2's distribution; area-proportional would be 1 / scale^2).
-[[nodiscard]] inline std::vector<int> features_per_level(int total, int levels, float scale_factor) {
-    std::vector<int> n(static_cast<std::size_t>(levels), 0);
-    const double factor = 1.0 / scale_factor;
-    double per_level = total * (1.0 - factor) / (1.0 - std::pow(factor, levels));
-    int sum = 0;
-    for (int l = 0; l + 1 < levels; ++l) {
-        n[static_cast<std::size_t>(l)] = static_cast<int>(std::lround(per_level));
-        sum += n[static_cast<std::size_t>(l)];
-        per_level *= factor;
-    }
-    n.back() = std::max(total - sum, 0);
-    return n;
-}
-
 /// Keeps at most `target` of `kps`, spread over the rectangle [x0, x1) x [y0, y1): the rectangle
 /// is split quadtree-wise, breadth first (shallowest node first, the one with most points first
 /// within a depth), until there are `target` non-empty nodes or no node holds two points; each
@@ -157,115 +134,5 @@ inline void distribute_quadtree(std::vector<cv::KeyPoint>& kps, int target, floa
 }
 
 }  // namespace detail
-
-/// Extracts spread ORB keypoints and descriptors from one image (OrbFrontendConfig's features,
-/// levels, scale factor and FAST thresholds). Keeps its scratch between calls; not thread-safe.
-class OrbExtractor {
-public:
-    /// The configuration is checked by StereoOrbFrontend.
-    explicit OrbExtractor(const opencv::OrbFrontendConfig& config) : config_(config) {
-        scale_.resize(static_cast<std::size_t>(config_.levels));
-        for (int l = 0; l < config_.levels; ++l)
-            scale_[static_cast<std::size_t>(l)] = std::pow(config_.scale_factor, static_cast<float>(l));
-        per_level_ = detail::features_per_level(config_.features, config_.levels, config_.scale_factor);
-        for (int v = 0; v <= detail::kOrbHalfPatch; ++v)
-            disc_half_width_[static_cast<std::size_t>(v)] = static_cast<int>(
-                std::floor(std::sqrt(static_cast<double>(detail::kOrbHalfPatch * detail::kOrbHalfPatch - v * v)) + 0.5));
-        orb_ = cv::ORB::create(config_.features, config_.scale_factor, 1, detail::kOrbEdge, 0, 2, cv::ORB::FAST_SCORE,
-                               2 * detail::kOrbHalfPatch + 1, config_.fast_threshold);
-    }
-
-    /// scale_factor^level for every level.
-    [[nodiscard]] const std::vector<float>& scales() const noexcept { return scale_; }
-
-    /// Builds the pyramid and extracts the spread keypoints and their descriptors.
-    void extract(const cv::Mat& image, std::vector<cv::Mat>& pyramid, std::vector<cv::KeyPoint>& keypoints,
-                 cv::Mat& descriptors) {
-        const int levels = config_.levels;
-        pyramid.resize(static_cast<std::size_t>(levels));
-        pyramid[0] = image;
-        for (int l = 1; l < levels; ++l) {
-            const float s = scale_[static_cast<std::size_t>(l)];
-            const cv::Size size(static_cast<int>(std::lround(image.cols / s)), static_cast<int>(std::lround(image.rows / s)));
-            cv::resize(pyramid[static_cast<std::size_t>(l - 1)], pyramid[static_cast<std::size_t>(l)], size, 0, 0,
-                       cv::INTER_LINEAR);
-        }
-        keypoints.clear();
-        std::vector<cv::Mat> level_descriptors;
-        level_descriptors.reserve(static_cast<std::size_t>(levels));
-        for (int l = 0; l < levels; ++l) {
-            const cv::Mat& img = pyramid[static_cast<std::size_t>(l)];
-            const int border = detail::kOrbEdge - 3;  // FAST skips 3 more pixels itself
-            if (img.cols <= 2 * detail::kOrbEdge + 1 || img.rows <= 2 * detail::kOrbEdge + 1) continue;
-            const cv::Rect roi(border, border, img.cols - 2 * border, img.rows - 2 * border);
-            level_kps_.clear();
-            // ORB-SLAM2's scheme: FAST at the high threshold over the level, then at the low
-            // threshold in each grid cell where the high one found nothing.
-            const cv::Mat region = img(roi);
-            cv::FAST(region, level_kps_, config_.fast_threshold, true);
-            const int cells_x = std::max(1, roi.width / detail::kFastCellPx);
-            const int cells_y = std::max(1, roi.height / detail::kFastCellPx);
-            auto cell_of = [&](const cv::KeyPoint& k) {
-                const int cx = std::min(static_cast<int>(k.pt.x) * cells_x / roi.width, cells_x - 1);
-                const int cy = std::min(static_cast<int>(k.pt.y) * cells_y / roi.height, cells_y - 1);
-                return static_cast<std::size_t>(cy * cells_x + cx);
-            };
-            cell_count_.assign(static_cast<std::size_t>(cells_x * cells_y), 0);
-            for (const auto& k : level_kps_) ++cell_count_[cell_of(k)];
-            for (int cy = 0; cy < cells_y; ++cy)
-                for (int cx = 0; cx < cells_x; ++cx) {
-                    const std::size_t cell = static_cast<std::size_t>(cy * cells_x + cx);
-                    if (cell_count_[cell] > 0) continue;
-                    // The cell plus FAST's 3-pixel ring (and one pixel for the integer cell edges).
-                    const int x0 = cx * roi.width / cells_x - 4, x1 = (cx + 1) * roi.width / cells_x + 4;
-                    const int y0 = cy * roi.height / cells_y - 4, y1 = (cy + 1) * roi.height / cells_y + 4;
-                    const cv::Rect sub = cv::Rect(x0, y0, x1 - x0, y1 - y0) & cv::Rect(0, 0, roi.width, roi.height);
-                    cell_kps_.clear();
-                    cv::FAST(region(sub), cell_kps_, config_.min_fast_threshold, true);
-                    for (auto& k : cell_kps_) {
-                        k.pt.x += static_cast<float>(sub.x);
-                        k.pt.y += static_cast<float>(sub.y);
-                        if (cell_of(k) == cell) level_kps_.push_back(k);
-                    }
-                }
-            for (auto& k : level_kps_) {
-                k.pt.x += static_cast<float>(border);
-                k.pt.y += static_cast<float>(border);
-            }
-            detail::distribute_quadtree(level_kps_, per_level_[static_cast<std::size_t>(l)],
-                                        static_cast<float>(detail::kOrbEdge), static_cast<float>(detail::kOrbEdge),
-                                        static_cast<float>(img.cols - detail::kOrbEdge),
-                                        static_cast<float>(img.rows - detail::kOrbEdge));
-            for (auto& k : level_kps_) {
-                k.angle = detail::intensity_centroid_angle_deg(img, k.pt, disc_half_width_);
-                k.octave = 0;
-                k.size = static_cast<float>(2 * detail::kOrbHalfPatch + 1);
-            }
-            cv::Mat d;
-            if (!level_kps_.empty()) orb_->compute(img, level_kps_, d);
-            const float s = scale_[static_cast<std::size_t>(l)];
-            for (auto& k : level_kps_) {
-                k.pt *= s;
-                k.octave = l;
-                k.size *= s;
-                keypoints.push_back(k);
-            }
-            if (!d.empty()) level_descriptors.push_back(d);
-        }
-        if (level_descriptors.empty())
-            descriptors.create(0, 32, CV_8U);
-        else
-            cv::vconcat(level_descriptors, descriptors);
-    }
-
-private:
-    opencv::OrbFrontendConfig config_;
-    std::vector<float> scale_;
-    std::vector<int> per_level_;
-    std::array<int, detail::kOrbHalfPatch + 1> disc_half_width_{};
-    cv::Ptr<cv::ORB> orb_;
-    std::vector<cv::KeyPoint> level_kps_, cell_kps_;
-    std::vector<int> cell_count_;
-};
 
 }  // namespace mlpslam::test::orb_reference

@@ -1,8 +1,9 @@
 // The ORB extractor's stages, made faster, still give the output the extractor gave before: the
 // keypoints (x, y, angle, octave, response, size) and the descriptors, bit for bit, on frames of
-// the shared KITTI raw drive. Two independent references: the extractor as it was
-// (orb_extract_reference.hpp, a frozen copy used only here) and checksums of its output on two
-// frames, recorded before any change.
+// the shared KITTI raw drive, against checksums of the output on two frames recorded before any
+// change (OpenCV 4.6, Debian 12's); and the two functions made faster (quadtree, orientation)
+// against their old versions (orb_extract_reference.hpp, a frozen copy used only here) on ties,
+// clusters and every image position, on any OpenCV.
 
 #include <catch2/catch.hpp>
 
@@ -83,41 +84,6 @@ void require_same_bits(const std::vector<cv::KeyPoint>& a, const cv::Mat& da, co
 }
 
 }  // namespace
-
-TEST_CASE("ORB extractor gives the unoptimised extractor's keypoints and descriptors, bit for bit", "[frontend][real]") {
-    mlpslam::test::require_drive();
-    const mlpslam::opencv::OrbFrontendConfig config;
-    mlpslam::opencv::OrbExtractor extractor(config);
-    mlpslam::test::orb_reference::OrbExtractor reference(config);
-    std::vector<cv::Mat> pyramid, reference_pyramid;
-    std::vector<cv::KeyPoint> kps, reference_kps;
-    cv::Mat desc, reference_desc;
-    // One extractor over several frames: its scratch, reused, must not leak from frame to frame.
-    for (int frame : {0, 1, 30, 60, 107}) {
-        INFO("frame " << frame);
-        const cv::Mat image = drive_left(frame);
-        extractor.extract(image, pyramid, kps, desc);
-        reference.extract(image, reference_pyramid, reference_kps, reference_desc);
-        REQUIRE(kps.size() == static_cast<std::size_t>(config.features));
-        require_same_bits(kps, desc, reference_kps, reference_desc);
-    }
-    // Other settings: fewer features (the quadtree stops earlier), other thresholds and levels.
-    mlpslam::opencv::OrbFrontendConfig other;
-    other.features = 500;
-    other.levels = 4;
-    other.scale_factor = 1.5f;
-    other.fast_threshold = 30;
-    other.min_fast_threshold = 5;
-    mlpslam::opencv::OrbExtractor extractor2(other);
-    mlpslam::test::orb_reference::OrbExtractor reference2(other);
-    for (int frame : {0, 60}) {
-        INFO("other settings, frame " << frame);
-        const cv::Mat image = drive_left(frame);
-        extractor2.extract(image, pyramid, kps, desc);
-        reference2.extract(image, reference_pyramid, reference_kps, reference_desc);
-        require_same_bits(kps, desc, reference_kps, reference_desc);
-    }
-}
 
 TEST_CASE("ORB extractor output matches the checksums recorded before the stages were optimised", "[frontend][real]") {
     mlpslam::test::require_drive();

@@ -319,7 +319,7 @@ TEST_CASE("the suite plan: simulations then runs, the right flags, resume of com
     const SuiteJob& drive = plan.run[8];
     CHECK(drive.entry == "2011_09_26_drive_0001_sync");
     CHECK(drive.replicate == 3);
-    CHECK_THAT(drive.command, Contains("run --kitti-raw ../shared/data/kitti_raw/2011_09_26 --drive "
+    CHECK_THAT(drive.command, Contains("run --threads 1 --kitti-raw ../shared/data/kitti_raw/2011_09_26 --drive "
                                        "2011_09_26_drive_0001_sync --first 3 --mode none --json --out "
                                        "build/suite/data/trajectories/2011_09_26_drive_0001_sync_first3/none.txt"));
     CHECK_THAT(drive.command, Contains("> build/suite/runs/2011_09_26_drive_0001_sync/3/none.json.tmp && mv "));

@@ -17,13 +17,15 @@ foreach(expected "OpenCV not found: skipping the mlpslam command line"
                  "OpenCV not found: only mlpslam_core_tests"
                  "OpenCV not found: skipping bench_frontend.cpp"
                  "Ceres not found: no mlpslam::ceres"
-                 "Ceres not found: skipping test_local_ba.cpp"
                  "Ceres not found: skipping bench_local_ba.cpp")
   string(FIND "${configure}" "${expected}" at)
   if(at EQUAL -1)
     message(FATAL_ERROR "the configure without OpenCV did not say \"${expected}\":\n${configure}")
   endif()
 endforeach()
+if(NOT configure MATCHES "Ceres not found: skipping [^\n]*test_local_ba\\.cpp")
+  message(FATAL_ERROR "the configure without OpenCV did not say it skips test_local_ba.cpp for lack of Ceres:\n${configure}")
+endif()
 run_step(targets ${CMAKE_COMMAND} --build ${WORK_DIR}/build --target help)
 if(NOT targets MATCHES "mlpslam_core_tests")
   message(FATAL_ERROR "no mlpslam_core_tests target without OpenCV:\n${targets}")
