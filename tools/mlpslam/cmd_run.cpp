@@ -14,6 +14,7 @@
 #include <mlpslam/opencv/draw.hpp>
 #include <mlpslam/opencv/image.hpp>
 #include <mlpslam/vo/run.hpp>
+#include <mlpslam/vo/run_frames.hpp>
 #include <mlpslam/vo/sequence.hpp>
 #include <mlpslam/vo/vo_run.hpp>
 #ifdef MLPSLAM_HAVE_CERES
@@ -49,6 +50,7 @@ struct RunCommandOptions {
     double rate_hz = 0.0;
     long figure_frame = -1;
     std::string figure_out;
+    std::string frames_csv;
     bool json = false;
     std::string detector = "ideal";
     DetectorStandInConfig detector_config;  // seed and noise set by the --detector-* flags
@@ -210,6 +212,7 @@ void run_command(Context& context, const RunCommandOptions& o) {
     config.validate();
     check_output(o.out, "--out");
     if (!o.figure_out.empty()) check_output(o.figure_out, "--figure-out");
+    if (!o.frames_csv.empty()) check_output(o.frames_csv, "--frames-csv");
     vo::StereoSequence sequence =
         raw ? vo::raw_sequence(o.kitti_raw, o.drive, true) : vo::odometry_sequence(o.kitti_odom, o.seq, o.boxes);
     if (o.first > 0 || o.frames > 0) sequence.restrict_frames(o.first, o.frames);
@@ -238,6 +241,7 @@ void run_command(Context& context, const RunCommandOptions& o) {
         context.err << "mlpslam run: " << o.mode << " fitted on " << o.fit_on << " (test split accuracy "
                     << 100.0 * *result.rule_test_accuracy << " %)\n";
     write_kitti_poses(o.out, result.run.poses);
+    if (!o.frames_csv.empty()) vo::write_frames_csv(o.frames_csv, result.run);
     report(context, o, sequence, result.run, result.detector);
 }
 
@@ -278,6 +282,8 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
     cmd->add_option("--figure", o->figure_frame, "Frame to draw with its labels (static blue, dynamic yellow)");
     cmd->add_option("--figure-out", o->figure_out, "PNG of the --figure frame");
     cmd->add_flag("--json", o->json, "Print one JSON object");
+    cmd->add_option("--frames-csv", o->frames_csv,
+                    "CSV of every frame: times per module and latency (ms), map size, local BA written back");
     auto& dc = o->detector_config;
     cmd->add_option("--detector", o->detector, "Boxes: ideal (the labels) or noisy (seeded detector noise + SORT tracker)")
         ->check(CLI::IsMember({"ideal", "noisy"}))
