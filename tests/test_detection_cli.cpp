@@ -75,8 +75,10 @@ TEST_CASE("mlpslam run --detector: ideal is today's run, noisy is seeded and rep
     require_drive();
     const auto dir = scratch("mlpslam_test_detector_run");
     auto run = [&](const std::string& name, std::vector<std::string> extra, nlohmann::json* j = nullptr) {
-        std::vector<std::string> args{"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--mode", "boxes",
-                                      "--frames", "6", "--out", (dir / (name + ".txt")).string(), "--json"};
+        // --threads 1: one thread, so equal settings give equal bytes
+        std::vector<std::string> args{"run", "--threads", "1", "--kitti-raw", kDateDir.string(), "--drive", kDrive,
+                                      "--mode", "boxes", "--frames", "6", "--out", (dir / (name + ".txt")).string(),
+                                      "--json"};
         args.insert(args.end(), extra.begin(), extra.end());
         std::string out, err;
         INFO(err);
