@@ -1,10 +1,11 @@
 #pragma once
 /// @file map/local_map.hpp
 /// LocalMap: keyframes and map points with stable ids, their observations, map-point creation
-/// from a keyframe's stereo points (the filters' exclusions respected), retirement and culling.
+/// from a keyframe's stereo points (the filters' exclusions respected), retirement and culling
+/// of points, and the removal of a culled keyframe (which keyframes: map/keyframe_culling.hpp).
 /// Eigen only.
 /// @note ORB-SLAM2 Tracking::CreateNewKeyFrame and StereoInitialization, LocalMapping::
-/// MapPointCulling, MapPoint::EraseObservation.
+/// MapPointCulling, MapPoint::EraseObservation, KeyFrame::SetBadFlag.
 
 #include <mlpslam/camera.hpp>
 #include <mlpslam/error.hpp>
@@ -62,7 +63,8 @@ struct LocalMapConfig {
 };
 
 /// Keyframes and map points. Ids are indices into the storage and are never reused: retired
-/// points stay (flag `bad`) so every id handed out stays valid. Not thread-safe.
+/// points and culled keyframes stay (flag `bad`, their vectors freed) so every id handed out
+/// stays valid. No point observation refers to a culled keyframe. Not thread-safe.
 class LocalMap {
 public:
     /// @throws InvalidArgument for an invalid camera or configuration.
@@ -82,6 +84,7 @@ public:
         return k.has_depth() && !(config_.far_observations_mono && k.depth_m > close_depth_m());
     }
 
+    /// Every keyframe ever added, culled ones too (KeyFrame::bad): index = id.
     [[nodiscard]] std::span<const KeyFrame> keyframes() const noexcept { return keyframes_; }
     [[nodiscard]] std::span<const MapPoint> points() const noexcept { return points_; }
     [[nodiscard]] const KeyFrame& keyframe(MapId id) const { return keyframes_[id]; }
@@ -89,7 +92,7 @@ public:
     [[nodiscard]] const MapPoint& point(MapId id) const { return points_[id]; }
     [[nodiscard]] MapPoint& point(MapId id) { return points_[id]; }
     [[nodiscard]] bool empty() const noexcept { return keyframes_.empty(); }
-    /// The newest keyframe (kNoMapId when empty).
+    /// The newest keyframe (kNoMapId when empty); never culled.
     [[nodiscard]] MapId last_keyframe() const noexcept {
         return keyframes_.empty() ? kNoMapId : static_cast<MapId>(keyframes_.size() - 1);
     }
@@ -99,6 +102,9 @@ public:
     [[nodiscard]] std::size_t last_created_points() const noexcept { return last_created_; }
     /// Points retired so far, by any rule.
     [[nodiscard]] std::size_t retired_point_count() const noexcept { return retired_; }
+    /// Keyframes culled so far (cull_keyframe), and those not culled.
+    [[nodiscard]] std::size_t culled_keyframe_count() const noexcept { return culled_keyframes_; }
+    [[nodiscard]] std::size_t live_keyframe_count() const noexcept { return keyframes_.size() - culled_keyframes_; }
 
     /// Adds `frame` as a keyframe. Its matched points (frame.map_points) gain an observation;
     /// then new points come from its stereo keypoints that are unmatched and not excluded:
@@ -173,16 +179,35 @@ public:
         else update_point(p);
     }
 
-    /// Retires `p`: its keyframes forget it; the id stays valid with `bad` set.
+    /// Retires `p`: its keyframes forget it, its observations are freed; the id stays valid with
+    /// `bad` set.
     void retire(MapId p) {
         MapPoint& point = points_[p];
         if (point.bad) return;
         point.bad = true;
         for (const MapObservation& o : point.observations) keyframes_[o.keyframe].map_points[o.keypoint] = kNoMapId;
-        point.observations.clear();
+        std::vector<MapObservation>().swap(point.observations);
         point.observation_weight = 0;
         --good_points_;
         ++retired_;
+    }
+
+    /// Culls keyframe `kf` (ORB-SLAM2's KeyFrame::SetBadFlag): its observations are erased from
+    /// its points (erase_observation: a point left with one stereo view is retired), it is
+    /// flagged `bad`, and its keypoints, map points and exclusions are freed; its pose stays.
+    /// The first and the newest keyframe are never culled: returns false for them and for a
+    /// keyframe already culled.
+    bool cull_keyframe(MapId kf) {
+        if (kf == 0 || kf >= keyframes_.size() || kf == last_keyframe() || keyframes_[kf].bad) return false;
+        KeyFrame& k = keyframes_[kf];
+        for (const MapId p : k.map_points)
+            if (p != kNoMapId && !points_[p].bad) erase_observation(p, kf);
+        k.bad = true;
+        std::vector<MapKeypoint>().swap(k.keypoints);
+        std::vector<MapId>().swap(k.map_points);
+        std::vector<std::uint8_t>().swap(k.excluded);
+        ++culled_keyframes_;
+        return true;
     }
 
     /// Recomputes a point's descriptor, viewing direction and distance range.
@@ -213,7 +238,7 @@ public:
     }
 
     /// Points of keyframe `kf` with an observation weight of at least `min_weight` (ORB-SLAM2's
-    /// TrackedMapPoints).
+    /// TrackedMapPoints). 0 for a culled keyframe.
     [[nodiscard]] std::size_t tracked_points(MapId kf, int min_weight) const noexcept {
         std::size_t n = 0;
         for (const MapId p : keyframes_[kf].map_points)
@@ -232,6 +257,7 @@ private:
     std::size_t good_points_ = 0;
     std::size_t last_created_ = 0;
     std::size_t retired_ = 0;
+    std::size_t culled_keyframes_ = 0;
 };
 
 }  // namespace mlpslam

@@ -4,8 +4,8 @@
 /// filters' verdicts (MapFrame::excluded) deciding what is matched and what becomes a map point.
 /// Per frame: the previous frame's map points carried over the frame-to-frame matches, the local
 /// window, the projection search, PoseOptimizer from the predicted pose, retirement by dynamic
-/// votes and by repeated pose outliers; then the keyframe decision, point creation, culling and
-/// local bundle adjustment through any LocalBundleAdjuster, inline, or on a BundleThread so that
+/// votes and by repeated pose outliers; then the keyframe decision, point creation, point and
+/// keyframe culling (map/keyframe_culling.hpp, off by default) and local bundle adjustment through any LocalBundleAdjuster, inline, or on a BundleThread so that
 /// the tracker never waits for it (map/bundle_thread.hpp). Eigen only.
 /// @note docs/local_map.md; ORB-SLAM2 Tracking::TrackLocalMap, CreateNewKeyFrame and
 /// LocalMapping::Run (keyframe insertion and culling stay on the tracking thread: the map has one
@@ -15,6 +15,7 @@
 #include <mlpslam/map/bundle.hpp>
 #include <mlpslam/map/bundle_thread.hpp>
 #include <mlpslam/map/bundle_window.hpp>
+#include <mlpslam/map/keyframe_culling.hpp>
 #include <mlpslam/map/keyframe_policy.hpp>
 #include <mlpslam/map/local_map.hpp>
 #include <mlpslam/map/local_window.hpp>
@@ -63,6 +64,7 @@ struct LocalMapTrackerConfig {
     ProjectionSearchConfig search;
     KeyFramePolicy keyframes;
     BundleWindowConfig bundle;
+    KeyFrameCullingConfig culling;  ///< redundant keyframes culled after each new one (off by default)
     PoseOptimizerConfig pose;
     /// Fewer pose inliers than this and tracking the map failed (ORB-SLAM2: 30).
     std::size_t min_inliers = 30;
@@ -93,6 +95,7 @@ struct MapTrackReport {
     bool keyframe = false;          ///< the frame became a keyframe
     std::size_t new_points = 0;     ///< points it created
     std::size_t culled = 0;         ///< recent points culled after it
+    std::size_t culled_keyframes = 0;  ///< redundant keyframes culled after it (KeyFrameCuller)
     /// A local BA's result was written back in this frame: inline, the keyframe's own; in the
     /// background, the one that finished since the last frame (or that a new keyframe collected).
     bool ba_finished = false;
@@ -116,7 +119,7 @@ public:
     /// @throws InvalidArgument for an invalid camera or configuration.
     LocalMapTracker(StereoCamera camera, LocalMapTrackerConfig config = {})
         : config_(config), map_(camera, config.map), window_(config.window), search_(config.search),
-          optimizer_(config.pose), bundle_(config.bundle) {
+          optimizer_(config.pose), bundle_(config.bundle), culler_(config.culling) {
         config_.keyframes.validate();
     }
 
@@ -289,7 +292,7 @@ private:
     [[nodiscard]] KeyFrameEvidence evidence(const MapFrame& frame) const {
         KeyFrameEvidence e;
         e.frames_since_last = frame.index - map_.keyframe(map_.last_keyframe()).frame_index;
-        e.keyframes = map_.keyframes().size();
+        e.keyframes = map_.live_keyframe_count();
         e.inliers = report_.inliers;
         if (window_.reference() != kNoMapId)
             e.reference_tracked = map_.tracked_points(window_.reference(), e.keyframes > 2 ? 3 : 2);
@@ -333,6 +336,9 @@ private:
         report_.keyframe = true;
         report_.new_points = map_.last_created_points();
         report_.culled = map_.cull_recent_points(kf);
+        std::span<const MapId> in_flight;  // a background BA's keyframes (none: collected above)
+        if constexpr (BackgroundBundleAdjuster<Adjuster>) if (adjuster.busy()) in_flight = bundle_.keyframe_ids();
+        report_.culled_keyframes = culler_.cull(map_, kf, window_, in_flight);
         report_.mapping_ms = ms_since(t0);
         if constexpr (BackgroundBundleAdjuster<Adjuster>) {
             const auto t1 = Clock::now();
@@ -357,6 +363,7 @@ private:
     ProjectionSearch search_;
     PoseOptimizer optimizer_;
     BundleWindow bundle_;
+    KeyFrameCuller culler_;
     BundleProblem problem_;
     MapTrackReport report_;
     std::vector<MapId> previous_map_points_, voted_;

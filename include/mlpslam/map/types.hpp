@@ -71,6 +71,9 @@ struct KeyFrame {
     std::vector<MapKeypoint> keypoints;
     std::vector<MapId> map_points;          ///< per keypoint
     std::vector<std::uint8_t> excluded;     ///< per keypoint, as MapFrame::excluded
+    /// Culled as redundant (map/keyframe_culling.hpp): kept in storage (ids are stable) with its
+    /// pose, its vectors freed, no point observed by it; never used again.
+    bool bad = false;
 
     /// Camera centre in the world frame.
     [[nodiscard]] Eigen::Vector3d center_world() const {
@@ -92,7 +95,7 @@ struct MapPoint {
     /// The observation's descriptor with the least median Hamming distance to the others
     /// (ORB-SLAM2's ComputeDistinctiveDescriptors).
     OrbDescriptor descriptor{};
-    std::vector<MapObservation> observations;
+    std::vector<MapObservation> observations;  ///< by good keyframes only; freed when retired
     /// ORB-SLAM2's observation count: 2 per stereo observation, 1 per mono one.
     int observation_weight = 0;
     Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< mean unit viewing direction (camera to point)
