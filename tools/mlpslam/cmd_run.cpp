@@ -50,6 +50,7 @@ struct RunCommandOptions {
     long figure_frame = -1;
     std::string figure_out;
     bool json = false;
+    bool cull_keyframes = false;
     std::string detector = "ideal";
     DetectorStandInConfig detector_config;  // seed and noise set by the --detector-* flags
 };
@@ -206,6 +207,7 @@ void run_command(Context& context, const RunCommandOptions& o) {
     config.max_depth_m = o.max_depth_m;
     config.seed = o.seed;
     config.threads = o.threads;
+    config.cull_keyframes = o.cull_keyframes;
     config.detector = o.detector_config;
     config.validate();
     check_output(o.out, "--out");
@@ -278,6 +280,7 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
     cmd->add_option("--figure", o->figure_frame, "Frame to draw with its labels (static blue, dynamic yellow)");
     cmd->add_option("--figure-out", o->figure_out, "PNG of the --figure frame");
     cmd->add_flag("--json", o->json, "Print one JSON object");
+    cmd->add_flag("--cull-keyframes", o->cull_keyframes, "Cull redundant keyframes (ORB-SLAM2's rule; off by default)");
     auto& dc = o->detector_config;
     cmd->add_option("--detector", o->detector, "Boxes: ideal (the labels) or noisy (seeded detector noise + SORT tracker)")
         ->check(CLI::IsMember({"ideal", "noisy"}))

@@ -43,7 +43,8 @@ struct LocalMapVoFrame : StereoVoFrame {
     std::string_view map_failure;      ///< why not (empty when map_tracked or frame 0)
     bool keyframe = false;             ///< the frame became a keyframe
     bool bundle_adjustment = false;    ///< the VO runs local BA (false with NoBundleAdjustment)
-    std::size_t keyframes = 0;         ///< keyframes in the map after this frame
+    std::size_t keyframes = 0;         ///< live keyframes in the map after this frame (culled ones left out)
+    std::size_t culled_keyframes = 0;  ///< keyframes culled so far (LocalMapTrackerConfig::culling)
     std::size_t map_points = 0;        ///< good map points after this frame
     std::size_t map_matches = 0;       ///< map points matched (carried + searched)
     std::size_t map_inliers = 0;       ///< map points the pose kept
@@ -87,7 +88,8 @@ public:
         if (result_.tracked) result_.failure = {};
         result_.keyframe = r.keyframe;
         result_.bundle_adjustment = kRunsBundleAdjustment<Adjuster>;
-        result_.keyframes = tracker_.map().keyframes().size();
+        result_.keyframes = tracker_.map().live_keyframe_count();
+        result_.culled_keyframes = tracker_.map().culled_keyframe_count();
         result_.map_points = tracker_.map().good_point_count();
         result_.map_matches = r.carried + r.searched;
         result_.map_inliers = r.inliers;

@@ -74,6 +74,8 @@ struct VoRunConfig {
     /// background_bundle_adjustment), so no frame waits for BA; the trajectory then varies a
     /// little from run to run. `mlpslam run` and the demo use 2, tests and the suite 1.
     int threads = 1;
+    /// The local map culls redundant keyframes (LocalMapTrackerConfig::culling, ORB-SLAM2's rule).
+    bool cull_keyframes = false;
 
     /// @throws InvalidArgument for a rule mode without a CSV to fit on, an MLP mode without a
     /// model, features out of [100, 100000], a negative or non-finite depth, or a bad detector
@@ -167,6 +169,7 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
     vo::LocalMapVoConfig mc;
     mc.vo = vc;
     mc.background_bundle_adjustment = config.threads > 1;
+    mc.map.culling.enabled = config.cull_keyframes;
     vo::LocalMapVo vo(sequence.camera, mc, std::move(pipeline), std::move(adjuster));
     return run_sequence(sequence, vo, options);
 }
