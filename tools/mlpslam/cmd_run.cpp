@@ -52,6 +52,7 @@ struct RunCommandOptions {
     std::string figure_out;
     std::string frames_csv;
     bool json = false;
+    bool cull_keyframes = false;
     std::string detector = "ideal";
     DetectorStandInConfig detector_config;  // seed and noise set by the --detector-* flags
 };
@@ -208,6 +209,7 @@ void run_command(Context& context, const RunCommandOptions& o) {
     config.max_depth_m = o.max_depth_m;
     config.seed = o.seed;
     config.threads = o.threads;
+    config.cull_keyframes = o.cull_keyframes;
     config.detector = o.detector_config;
     config.validate();
     check_output(o.out, "--out");
@@ -284,6 +286,7 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
     cmd->add_flag("--json", o->json, "Print one JSON object");
     cmd->add_option("--frames-csv", o->frames_csv,
                     "CSV of every frame: times per module and latency (ms), map size, local BA written back");
+    cmd->add_flag("--cull-keyframes", o->cull_keyframes, "Cull redundant keyframes (ORB-SLAM2's rule; off by default)");
     auto& dc = o->detector_config;
     cmd->add_option("--detector", o->detector, "Boxes: ideal (the labels) or noisy (seeded detector noise + SORT tracker)")
         ->check(CLI::IsMember({"ideal", "noisy"}))
