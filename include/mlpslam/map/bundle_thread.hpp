@@ -12,6 +12,7 @@
 #include <mlpslam/map/bundle.hpp>
 
 #include <chrono>
+#include <concepts>
 #include <condition_variable>
 #include <exception>
 #include <mutex>
@@ -125,6 +126,16 @@ private:
     std::exception_ptr error_;
     std::stop_source job_stop_;
     std::jthread worker_;  // last: started after every member above exists, joined first
+};
+
+/// A local bundle adjuster that runs in the background (BundleThread): LocalMapTracker hands it a
+/// problem and takes the result back later instead of calling adjust().
+template <class A>
+concept BackgroundBundleAdjuster = LocalBundleAdjuster<A> && requires(A& a, BundleProblem& p) {
+    a.start(p);
+    { a.collect(p, true) } -> std::same_as<BundleResult>;
+    { a.busy() } -> std::same_as<bool>;
+    { a.finished() } -> std::same_as<bool>;
 };
 
 }  // namespace mlpslam
