@@ -64,7 +64,20 @@ TEST_CASE("mlpslam run tracks the shared drive in every mode", "[run][cli][real]
         CHECK(j["frames"] == 6);
         CHECK(j["failures"].empty());
         CHECK(j["mean_fine_inliers"].get<double>() > 100.0);
-        CHECK(j.contains("live_labels"));
+        REQUIRE(j.contains("live_labels"));
+        // the in-box points broken down by object class and by depth add up to the in-box total
+        const auto& live = j["live_labels"];
+        std::size_t by_class = 0, by_depth = 0;
+        for (const auto& [name, c] : live["in_box_by_class"].items()) by_class += c["points"].get<std::size_t>();
+        for (const auto& bin : live["in_box_by_depth"]) by_depth += bin["points"].get<std::size_t>();
+        CHECK(by_class == live["in_box"]["points"].get<std::size_t>());
+        CHECK(by_depth == live["in_box"]["points"].get<std::size_t>());
+        CHECK(live["in_box_by_class"].contains("Car"));  // the drive's parked cars
+        CHECK(live["in_box_by_depth"].size() == 4);
+        CHECK(live["static_point_loss"].get<double>() >= 0.0);
+        CHECK(live["static_point_loss"].get<double>() <= 1.0);
+        if (std::string(mode) == "none") CHECK(live["static_point_loss"].get<double>() == 0.0);  // refuses nothing
+        if (std::string(mode) == "boxdrop") CHECK(live["static_point_loss"].get<double>() > 0.5);  // drops the boxes
         CHECK(j["ms"]["total"]["median"].get<double>() > 0.0);
         CHECK(j["peak_rss_mb"].get<double>() > 10.0);  // the process's peak resident memory, read from /proc
         CHECK(j["translation_unobservable_frames"] == 0);  // a street of near parked cars pins the translation

@@ -133,7 +133,22 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
             j["live_labels"] = {{"in_box", confusion_json(run.score->in_box)},
                                 {"candidates", confusion_json(run.score->candidates)},
                                 {"observable", confusion_json(run.score->observable)},
-                                {"ambiguous_left_out", run.score->ambiguous}};
+                                {"ambiguous_left_out", run.score->ambiguous},
+                                {"static_point_loss", run.score->static_point_loss()}};
+            nlohmann::json by_class = nlohmann::json::object(), by_depth = nlohmann::json::array();
+            for (std::size_t c = 0; c < eval::kObjectClassCount; ++c)
+                if (run.score->in_box_by_class[c].total() > 0)
+                    by_class[std::string(to_string(static_cast<ObjectClass>(c)))] =
+                        confusion_json(run.score->in_box_by_class[c]);
+            for (std::size_t b = 0; b < eval::kLiveScoreDepthBins; ++b) {
+                nlohmann::json bin = confusion_json(run.score->in_box_by_depth[b]);
+                bin["from_m"] = b == 0 ? 0.0 : eval::kLiveScoreDepthEdgesM[b - 1];
+                bin["to_m"] = b < eval::kLiveScoreDepthEdgesM.size() ? nlohmann::json(eval::kLiveScoreDepthEdgesM[b])
+                                                                     : nlohmann::json(nullptr);
+                by_depth.push_back(std::move(bin));
+            }
+            j["live_labels"]["in_box_by_class"] = std::move(by_class);
+            j["live_labels"]["in_box_by_depth"] = std::move(by_depth);
         }
         print_json(context, j);
         return;
@@ -178,6 +193,7 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
         line("in-box points", run.score->in_box);
         line("classifier candidates", run.score->candidates);
         line("observable candidates", run.score->observable);
+        out << "  static in-box points refused (lost to the map): " << 100.0 * run.score->static_point_loss() << " %\n";
     }
 }
 

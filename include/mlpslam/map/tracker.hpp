@@ -268,7 +268,7 @@ private:
     template <class Adjuster>
     void insert_keyframe(MapFrame& frame, bool all_stereo, Adjuster& adjuster) {
         if constexpr (BackgroundBundleAdjuster<Adjuster>)
-            if (adjuster.busy()) collect_bundle(adjuster, true);
+            if (adjuster.busy()) collect_bundle(adjuster, config_.interrupt_background_ba);
         const auto t0 = Clock::now();
         const MapId kf = map_.add_keyframe(frame, all_stereo);
         report_.keyframe = true;

@@ -28,6 +28,10 @@ struct LocalMapTrackerConfig {
     KeyFramePolicy keyframes;
     BundleWindowConfig bundle;
     KeyFrameCullingConfig culling;  ///< redundant keyframes culled after each new one (off by default)
+    /// With a background BA (BundleThread): a new keyframe interrupts a BA still running (true,
+    /// ORB-SLAM2's behaviour: a live feed cannot wait) or waits for it to finish (false: the map of
+    /// inline BA, reached sooner; what an offline run wants).
+    bool interrupt_background_ba = true;
     PoseOptimizerConfig pose;
     /// Fewer pose inliers than this and tracking the map failed (ORB-SLAM2: 30).
     std::size_t min_inliers = 30;

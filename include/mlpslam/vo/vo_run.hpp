@@ -169,6 +169,9 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
     vo::LocalMapVoConfig mc;
     mc.vo = vc;
     mc.background_bundle_adjustment = config.threads > 1;
+    // A live feed (frames at the camera's rate) interrupts a BA still running when the next
+    // keyframe comes, as ORB-SLAM2; an offline run waits for it and keeps inline BA's map.
+    mc.map.interrupt_background_ba = options.rate_hz > 0;
     mc.map.culling.enabled = config.cull_keyframes;
     vo::LocalMapVo vo(sequence.camera, mc, std::move(pipeline), std::move(adjuster));
     return run_sequence(sequence, vo, options);
