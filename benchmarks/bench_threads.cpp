@@ -27,7 +27,6 @@
 
 #include <filesystem>
 #include <optional>
-#include <span>
 #include <string>
 #include <vector>
 
@@ -84,8 +83,6 @@ Measured run(int threads, double rate_hz) {
     m.interrupted = r.run.local_ba_interrupted();
     return m;
 }
-
-double median_of(std::vector<double> v) { return median_in_place(std::span<double>(v)); }
 
 void compare(benchmark::State& state, double rate_hz) {
     if (!setup().error.empty()) {

@@ -69,7 +69,8 @@ public:
     /// so the map recovers.
     /// With a BackgroundBundleAdjuster, a finished BA is written back first; a keyframe then
     /// hands its window over and the frame goes on without waiting; a new keyframe while one is
-    /// still running interrupts it and writes it back before inserting itself; and while one runs,
+    /// still running interrupts it (or waits for it: interrupt_background_ba) and writes it back
+    /// before inserting itself; and while one runs,
     /// mapping is not idle for the keyframe decision (KeyFramePolicy::mapping_idle), as ORB-SLAM2's.
     template <LocalBundleAdjuster Adjuster>
     const MapTrackReport& track(MapFrame& frame, std::span<const std::pair<int, int>> from_previous,
@@ -274,9 +275,8 @@ private:
         report_.keyframe = true;
         report_.new_points = map_.last_created_points();
         report_.culled = map_.cull_recent_points(kf);
-        std::span<const MapId> in_flight;  // a background BA's keyframes (none: collected above)
-        if constexpr (BackgroundBundleAdjuster<Adjuster>) if (adjuster.busy()) in_flight = bundle_.keyframe_ids();
-        report_.culled_keyframes = culler_.cull(map_, kf, window_, in_flight);
+        // A background BA still running was collected above, so no keyframe is in flight here.
+        report_.culled_keyframes = culler_.cull(map_, kf, window_);
         report_.mapping_ms = ms_since(t0);
         if constexpr (BackgroundBundleAdjuster<Adjuster>) {
             const auto t1 = Clock::now();

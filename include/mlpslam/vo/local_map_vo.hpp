@@ -31,7 +31,8 @@ struct LocalMapVoConfig {
     StereoVoConfig vo;            ///< the frame-to-frame part (frontend, fallbacks)
     LocalMapTrackerConfig map;    ///< the local map (its pyramid is set from vo.frontend)
     /// Local BA runs on a BundleThread of its own: the tracker hands each keyframe's window over
-    /// and goes on; a new keyframe interrupts a BA still running (ORB-SLAM2's behaviour). The
+    /// and goes on; a new keyframe interrupts a BA still running (ORB-SLAM2's behaviour) or waits
+    /// for it (map.interrupt_background_ba). The
     /// trajectory then depends on how the two threads meet, so it varies from run to run. false
     /// (default): local BA runs inline after each keyframe, the same bytes every run.
     bool background_bundle_adjustment = false;
