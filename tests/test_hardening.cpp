@@ -26,6 +26,7 @@
 #include <cmath>
 #include <bit>
 #include <csignal>
+#include <sys/stat.h>
 #include <cstring>
 #include <limits>
 #include <cstdio>
@@ -419,4 +420,31 @@ TEST_CASE("outputs: temporaries of killed writers are removed, by the signal or 
     CHECK_THROWS_AS(check_output_path(tmp.path / "missing" / "x.csv"), DataError);
     CHECK_THROWS_AS(check_output_path(tmp.path), DataError);
     CHECK_NOTHROW(check_output_path(target));
+}
+
+TEST_CASE("outputs: a device or a pipe is written through, never replaced by a file", "[hardening]") {
+    // `--out /dev/null` once replaced /dev/null with a regular file (the rename of the temporary).
+    TempDir tmp("atomic_fifo");
+    const fs::path fifo = tmp.path / "pipe";
+    REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+    const pid_t reader = ::fork();
+    REQUIRE(reader >= 0);
+    if (reader == 0) {
+        std::ifstream in(fifo);
+        std::string line;
+        std::getline(in, line);
+        ::_exit(line == "through the pipe" ? 0 : 1);
+    }
+    write_file_atomically(fifo, [](std::ostream& out) { out << "through the pipe\n"; });
+    int status = 0;
+    REQUIRE(::waitpid(reader, &status, 0) == reader);
+    CHECK(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 0);
+    CHECK(fs::is_fifo(fifo));
+    std::vector<std::string> left;
+    for (const auto& e : fs::directory_iterator(tmp.path)) left.push_back(e.path().filename().string());
+    CHECK(left == std::vector<std::string>{"pipe"});
+
+    write_file_atomically("/dev/null", [](std::ostream& out) { out << "nothing\n"; });
+    CHECK(fs::is_character_file("/dev/null"));
 }

@@ -125,6 +125,38 @@ TEST_CASE("mlpslam run writes the same trajectory twice and draws its labels", "
     CHECK(figure.cols == 1242);
 }
 
+TEST_CASE("mlpslam run --belief keeps evidence over time, the same bytes every run", "[run][cli][real][belief]") {
+    require_drive();
+    const auto dir = scratch("mlpslam_test_run_belief");
+    const auto a = (dir / "a.txt").string(), b = (dir / "b.txt").string(), plain = (dir / "plain.txt").string();
+    std::string out, err;
+    const std::vector<std::string> base{"run", "--threads", "1", "--kitti-raw", kDateDir.string(), "--drive", kDrive,
+                                        "--mode", "full", "--frames", "20", "--json"};
+    auto with = [&](std::vector<std::string> extra, const std::string& traj) {
+        std::vector<std::string> args = base;
+        args.insert(args.end(), extra.begin(), extra.end());
+        args.insert(args.end(), {"--out", traj});
+        REQUIRE(run_cli(args, out, err) == 0);
+        return nlohmann::json::parse(out);
+    };
+    const auto off = with({}, plain);
+    CHECK(off["belief"]["enabled"] == false);
+    CHECK(off["belief"]["overruled"] == 0);
+    const auto on = with({"--belief"}, a);
+    CHECK(on["belief"]["enabled"] == true);
+    CHECK(on["belief"]["keep_frame_refusals"] == true);  // by default the beliefs only add refusals
+    with({"--belief"}, b);
+    CHECK(slurp(a) == slurp(b));
+    const auto overrule = with({"--belief", "--belief-overrule"}, b);
+    CHECK(overrule["belief"]["keep_frame_refusals"] == false);
+    CHECK(overrule["belief"]["overruled"].get<int>() > 0);  // the drive's parked cars keep points one frame doubted
+    // so fewer static points are refused than frame by frame
+    CHECK(overrule["live_labels"]["static_point_loss"].get<double>() < off["live_labels"]["static_point_loss"].get<double>());
+    CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--belief", "--belief-decay", "0", "--out", b},
+                  out, err) == cli::kExitBadInput);
+    CHECK(err.find("decay") != std::string::npos);
+}
+
 TEST_CASE("mlpslam run reads the KITTI odometry layout and refuses box modes without boxes", "[run][cli][real]") {
     require_drive();
     const auto root = scratch("mlpslam_test_run_odometry");

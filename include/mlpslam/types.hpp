@@ -37,6 +37,9 @@ struct Correspondence {
     [[nodiscard]] constexpr bool has_right_u2() const noexcept { return right_u2 == right_u2; }
 };
 
+/// "No identity" of a feature over time (FrameData::point_ids, stages/dynamic_belief.hpp).
+inline constexpr std::uint64_t kNoPointId = 0;
+
 /// Detector / tracker object class (KITTI's names, plus Unknown).
 enum class ObjectClass : std::uint8_t {
     Car,

@@ -53,6 +53,7 @@ struct RunCommandOptions {
     std::string frames_csv;
     bool json = false;
     bool cull_keyframes = false;
+    DynamicBeliefConfig belief;  // enabled by --belief
     std::string detector = "ideal";
     DetectorStandInConfig detector_config;  // seed and noise set by the --detector-* flags
 };
@@ -104,6 +105,12 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
         const vo::FrameSpread sigma = run.translation_sigma();
         j["translation_sigma_m"] = {{"frames", sigma.frames}, {"median", sigma.median}, {"p90", sigma.p90}, {"max", sigma.max}};
         j["translation_unobservable_frames"] = run.translation_unobservable_frames();
+        std::size_t overruled = 0;
+        for (const auto& f : run.frames) overruled += f.belief_overruled;
+        j["belief"] = {{"enabled", o.belief.enabled}, {"decay", o.belief.decay}, {"cap", o.belief.cap},
+                       {"threshold", o.belief.threshold}, {"object_weight", o.belief.object_weight},
+                       {"forget_frames", o.belief.forget_frames}, {"keep_frame_refusals", o.belief.keep_frame_refusals},
+                       {"overruled", overruled}};
         if (run.local_map) {
             const auto ba = run.local_ba_per_keyframe();
             const auto& last = run.frames.back();
@@ -226,6 +233,7 @@ void run_command(Context& context, const RunCommandOptions& o) {
     config.seed = o.seed;
     config.threads = o.threads;
     config.cull_keyframes = o.cull_keyframes;
+    config.belief = o.belief;
     config.detector = o.detector_config;
     config.validate();
     check_output(o.out, "--out");
@@ -303,6 +311,17 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
     cmd->add_option("--frames-csv", o->frames_csv,
                     "CSV of every frame: times per module and latency (ms), map size, local BA written back");
     cmd->add_flag("--cull-keyframes", o->cull_keyframes, "Cull redundant keyframes (ORB-SLAM2's rule; off by default)");
+    auto& bc = o->belief;
+    cmd->add_flag("--belief", bc.enabled,
+                  "Evidence over time: label candidates from their feature track's and object's accumulated "
+                  "log-odds (docs/belief.md; off: each frame judged alone)");
+    cmd->add_option("--belief-decay", bc.decay, "Per-frame decay of the beliefs, (0, 1]")->capture_default_str();
+    cmd->add_option("--belief-cap", bc.cap, "Largest |belief|, log-odds")->capture_default_str();
+    cmd->add_option("--belief-threshold", bc.threshold, "Dynamic above this combined log-odds")->capture_default_str();
+    cmd->add_option("--belief-object-weight", bc.object_weight, "Weight of the object's belief")->capture_default_str();
+    cmd->add_flag("--belief-overrule{false}", bc.keep_frame_refusals,
+                  "Let the beliefs take back refusals of the classifier too (better labels, a worse pose: "
+                  "docs/belief.md); default: they only add refusals");
     auto& dc = o->detector_config;
     cmd->add_option("--detector", o->detector, "Boxes: ideal (the labels) or noisy (seeded detector noise + SORT tracker)")
         ->check(CLI::IsMember({"ideal", "noisy"}))

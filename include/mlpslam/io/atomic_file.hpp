@@ -147,12 +147,23 @@ inline void check_output_path(const std::filesystem::path& path) {
 /// Calls `write(std::ostream&)` on a temporary file next to `path` (TARGET.tmp-PID-N), flushes
 /// it, and renames it over `path`. On any failure (the callback throws, the disk is full, the
 /// folder is missing) the temporary is removed, `path` is untouched, and DataError names the file.
+/// A `path` that exists and is not a regular file (/dev/null, /dev/stdout, a FIFO) is written
+/// straight through: renaming over it would replace the device or pipe with a file.
 template <class WriteFn>
 void write_file_atomically(const std::filesystem::path& path, WriteFn&& write) {
     namespace fs = std::filesystem;
     const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
     std::error_code ec;
     if (!fs::is_directory(parent, ec)) throw DataError(path.string(), 0, "folder does not exist: " + parent.string());
+    if (const fs::file_status st = fs::status(path, ec); !ec && fs::exists(st) && !fs::is_regular_file(st)) {
+        if (fs::is_directory(st)) throw DataError(path.string(), 0, "is a folder, expected a file to write");
+        std::ofstream out(path, std::ios::binary);
+        if (!out) throw DataError(path.string(), 0, "cannot open for writing");
+        std::forward<WriteFn>(write)(static_cast<std::ostream&>(out));
+        out.flush();
+        if (!out) throw DataError(path.string(), 0, "write failed (I/O error)");
+        return;
+    }
     detail::remove_stale_temporaries(path);
     fs::path tmp = path;
 #if MLPSLAM_POSIX_FILES

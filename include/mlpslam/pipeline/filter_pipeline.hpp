@@ -2,7 +2,8 @@
 /// @file pipeline/filter_pipeline.hpp
 /// FilterPipeline: the one place the stage order of MLP-SLAM lives. Per frame it runs
 ///   DepthFilter -> coarse pose (Outside + Background) -> ErrorFeatureGenerator with the coarse
-///   pose -> classifier on the Candidates -> fine pose from every static point,
+///   pose -> classifier on the Candidates -> evidence over time (an EvidenceStage, off by
+///   default) -> fine pose from every static point,
 /// or the reduced order of a simpler mode (FilterMode), and writes the labels, both motions,
 /// inlier counts and per-stage timings.
 /// @note The paper's Figure 2 and Eq. (1)-(2) for both poses; docs/architecture.md for the data flow.
@@ -15,6 +16,7 @@
 #include <mlpslam/pipeline/modes.hpp>
 #include <mlpslam/stages/box_context.hpp>
 #include <mlpslam/stages/depth_filter.hpp>
+#include <mlpslam/stages/dynamic_belief.hpp>
 #include <mlpslam/stages/error_features.hpp>
 #include <mlpslam/stages/point_batch.hpp>
 
@@ -39,6 +41,7 @@ struct FrameReport {
     std::size_t fine_points = 0;    ///< points handed to the fine (or only) pose
     std::size_t candidates = 0;     ///< points the classifier judged
     std::size_t dynamic = 0;        ///< points labelled Dynamic (by the classifier or by the mode)
+    std::size_t belief_overruled = 0;  ///< candidates whose label the evidence stage changed from the classifier's
     bool errors_from_prior = false; ///< the coarse pose failed, so the errors used the motion prior
 };
 
@@ -52,22 +55,26 @@ struct NoClassifier {
 /// (classify/concepts.hpp: MlpBatchClassifier, EpipolarOnly, PointSlotLike, CfpLike, or yours): it gets
 /// the candidates as a PointBatch (raw errors, box context computed over every point of each box,
 /// box groups and depths). `Solver` is any PoseSolver (the bundled RobustPoseSolver, or the
-/// frontend's own g2o/Ceres one). Not thread-safe; a warmed-up pipeline allocates nothing per
+/// frontend's own g2o/Ceres one). `Belief` is the EvidenceStage between the classifier and the
+/// fine pose (stages/dynamic_belief.hpp): the bundled DynamicBelief passes the verdicts through
+/// unless its config enables it. Not thread-safe; a warmed-up pipeline allocates nothing per
 /// frame (its buffers only grow).
-template <BatchClassifier Classifier, PoseSolver Solver>
+template <BatchClassifier Classifier, PoseSolver Solver, EvidenceStage Belief = DynamicBelief>
 class FilterPipeline {
 public:
     /// @throws InvalidArgument for a classifier mode with NoClassifier.
-    FilterPipeline(PipelineConfig config, Classifier classifier, Solver solver)
+    FilterPipeline(PipelineConfig config, Classifier classifier, Solver solver, Belief belief = Belief{})
         : config_(config), depth_filter_(config.depth_filter), errors_(config.error_features),
-          classifier_(std::move(classifier)), solver_(std::move(solver)) {
+          classifier_(std::move(classifier)), solver_(std::move(solver)), belief_(std::move(belief)) {
         if (uses_classifier(config_.mode) && std::same_as<Classifier, NoClassifier>)
             throw InvalidArgument("FilterPipeline: mode '" + std::string(to_string(config_.mode)) +
                                   "' needs a classifier");
     }
 
     /// Runs the mode's stages on `frame` and writes frame.labels, frame.box_of_point,
-    /// frame.errors (candidates only), frame.coarse_motion and frame.fine_motion. When a pose
+    /// frame.errors (candidates only), frame.coarse_motion and frame.fine_motion. In the
+    /// classifier modes each call is one frame of the evidence stage (frame.point_ids,
+    /// frame.repeat_of_last_frame). When a pose
     /// fails, its motion in `frame` is the motion prior and the report says so (fine.ok false).
     /// @throws InvalidArgument for Oracle without one ground-truth flag per box.
     const FrameReport& process(FrameData& frame) {
@@ -191,6 +198,7 @@ public:
     [[nodiscard]] const PipelineConfig& config() const noexcept { return config_; }
     [[nodiscard]] Classifier& classifier() noexcept { return classifier_; }
     [[nodiscard]] Solver& solver() noexcept { return solver_; }
+    [[nodiscard]] Belief& belief() noexcept { return belief_; }
     /// DepthFilter's per-box statistics of the last frame (empty in the modes without boxes).
     [[nodiscard]] std::span<const BoxDepthStats> box_stats() const noexcept { return depth_filter_.box_stats(); }
 
@@ -223,8 +231,17 @@ private:
         return false;
     }
 
+    // Whether the evidence stage changes anything (a stage without enabled() always may).
+    [[nodiscard]] bool belief_active() const noexcept {
+        if constexpr (requires { belief_.enabled(); })
+            return belief_.enabled();
+        else
+            return true;
+    }
+
     // The candidates as a PointBatch; in ClassifierOnly mode there are no boxes, so the batch has
-    // no box context (a model that reads some refuses it, naming the input).
+    // no box context (a model that reads some refuses it, naming the input). The classifier's
+    // verdicts go through the evidence stage when it is active (classifier_ms counts both).
     void classify_candidates(FrameData& frame) {
         const auto t = Clock::now();
         builder_.build(frame, depth_filter_.box_stats(), batch_, FramePoints::Candidates);
@@ -234,10 +251,38 @@ private:
         verdict_.assign(m, kStaticClass);
         report_.timings.box_context_ms = ms_since(t);
         const auto tc = Clock::now();
-        if (m > 0) classifier_.classify(batch_, verdict_);
+        const bool belief = belief_active();
+        p_dynamic_.clear();
+        if (m > 0) {
+            if constexpr (requires { classifier_.classify_and_score(batch_, std::span<std::uint8_t>(verdict_), std::span<float>(p_dynamic_)); }) {
+                if (belief) {
+                    p_dynamic_.resize(m);
+                    classifier_.classify_and_score(batch_, verdict_, p_dynamic_);
+                } else {
+                    classifier_.classify(batch_, verdict_);
+                }
+            } else {
+                classifier_.classify(batch_, verdict_);
+            }
+        }
+        std::span<const std::uint8_t> labels = verdict_;
+        if (belief) {
+            point_id_.resize(m);
+            track_id_.resize(m);
+            for (std::size_t k = 0; k < m; ++k) {
+                const std::size_t i = batch_.source_index[k];
+                point_id_[k] = i < frame.point_ids.size() ? frame.point_ids[i] : kNoPointId;
+                const int b = frame.box_of_point[i];
+                track_id_[k] = b >= 0 && static_cast<std::size_t>(b) < frame.boxes.size() ? frame.boxes[static_cast<std::size_t>(b)].track_id : -1;
+            }
+            belief_labels_.resize(m);
+            report_.belief_overruled = belief_.update(
+                CandidateEvidence{p_dynamic_, verdict_, point_id_, track_id_, frame.repeat_of_last_frame}, belief_labels_);
+            labels = belief_labels_;
+        }
         report_.timings.classifier_ms = ms_since(tc);
         for (std::size_t k = 0; k < m; ++k)
-            frame.labels[batch_.source_index[k]] = verdict_[k] == kDynamicClass ? PointLabel::Dynamic : PointLabel::Static;
+            frame.labels[batch_.source_index[k]] = labels[k] == kDynamicClass ? PointLabel::Dynamic : PointLabel::Static;
     }
 
     void finish(const FrameData& frame, Clock::time_point start) noexcept {
@@ -255,6 +300,11 @@ private:
     PointBatchBuilder builder_;
     PointBatch batch_;
     std::vector<std::uint8_t> verdict_;
+    Belief belief_;
+    std::vector<float> p_dynamic_;
+    std::vector<std::uint64_t> point_id_;
+    std::vector<int> track_id_;
+    std::vector<std::uint8_t> belief_labels_;
 };
 
 }  // namespace mlpslam

@@ -68,6 +68,7 @@ struct RunFrame {
     std::size_t fine_inliers = 0;
     std::size_t candidates = 0;
     std::size_t dynamic = 0;
+    std::size_t belief_overruled = 0;  ///< candidates whose label evidence over time changed (FrameReport::belief_overruled)
     bool map_tracked = false;      ///< local-map VO: the pose came from the map
     bool keyframe = false;         ///< local-map VO: the frame became a keyframe
     std::size_t map_inliers = 0;   ///< local-map VO: map points the pose kept
@@ -241,6 +242,7 @@ template <class Vo>
         f.fine_inliers = r.report.fine.inliers;
         f.candidates = r.report.candidates;
         f.dynamic = r.report.dynamic;
+        f.belief_overruled = r.report.belief_overruled;
         if (r.report.fine.ok) f.translation_sigma_m = r.report.fine.translation_sigma_m;
         const auto& s = r.report.timings;
         auto set = [&](RunModule m, double v) { f.ms[static_cast<std::size_t>(m)] = v; };

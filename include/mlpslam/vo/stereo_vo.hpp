@@ -13,7 +13,9 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <string_view>
 #include <utility>
@@ -64,6 +66,7 @@ public:
         opencv::StereoFrame current = frontend_.process(left, right);
         result_.frontend = frontend_.last_timings();
         to_gray(left, current_left_);
+        current_ids_.assign(current.size(), kNoPointId);
         if (poses_.empty()) {
             poses_.push_back(RigidMotion::identity());
             result_.tracked = true;
@@ -72,10 +75,10 @@ public:
             // the far points (near ones move beyond the search window) and pull the translation to
             // zero (docs/local_map.md, "the first frames"), so the first pair matches by descriptor.
             const bool by_projection = match(current, !motion_model_);
-            const FrameReport* report = &run_pipeline(boxes, box_is_moving);
+            const FrameReport* report = &run_pipeline(boxes, box_is_moving, false);
             if (by_projection && !report->fine.ok) {
                 match(current, true);
-                report = &run_pipeline(boxes, box_is_moving);
+                report = &run_pipeline(boxes, box_is_moving, true);
             }
             result_.report = *report;
             result_.tracked = report->fine.ok;
@@ -86,6 +89,10 @@ public:
             motion_model_ = motion_model_ || result_.tracked;
             poses_.push_back(poses_.back() * current_from_previous.inverse());
         }
+        // every keypoint not matched to the previous frame starts a feature track of its own
+        for (std::uint64_t& id : current_ids_)
+            if (id == kNoPointId) id = next_point_id_++;
+        std::swap(previous_ids_, current_ids_);
         previous_ = std::move(current);
         std::swap(previous_left_, current_left_);
         return result_;
@@ -151,7 +158,19 @@ private:
         return keep;
     }
 
-    const FrameReport& run_pipeline(std::span<const ObjectBox> boxes, std::span<const std::uint8_t> box_is_moving) {
+    // Hands the matches to the pipeline; `repeat`: the second attempt at the same frame.
+    const FrameReport& run_pipeline(std::span<const ObjectBox> boxes, std::span<const std::uint8_t> box_is_moving,
+                                    bool repeat) {
+        // each correspondence carries its previous keypoint's feature track on
+        std::fill(current_ids_.begin(), current_ids_.end(), kNoPointId);
+        point_ids_.resize(pairs_.size());
+        for (std::size_t j = 0; j < pairs_.size(); ++j) {
+            const std::uint64_t id = previous_ids_[static_cast<std::size_t>(pairs_[j].first)];
+            current_ids_[static_cast<std::size_t>(pairs_[j].second)] = id;
+            point_ids_[j] = id;
+        }
+        frame_.point_ids = point_ids_;
+        frame_.repeat_of_last_frame = repeat;
         frame_.camera = camera_;
         frame_.correspondences = matches_;
         frame_.boxes = boxes;
@@ -170,6 +189,10 @@ private:
     cv::Mat previous_left_, current_left_;
     std::vector<Correspondence> matches_;
     std::vector<std::pair<int, int>> pairs_;
+    // feature-track identities (FrameData::point_ids): of the previous frame's keypoints, of the
+    // current frame's, and of each correspondence
+    std::vector<std::uint64_t> previous_ids_, current_ids_, point_ids_;
+    std::uint64_t next_point_id_ = 1;
     FrameData frame_;
     RigidMotion velocity_ = RigidMotion::identity();
     bool motion_model_ = false;  ///< velocity_ was measured (a frame pair was tracked)

@@ -76,6 +76,8 @@ struct VoRunConfig {
     int threads = 1;
     /// The local map culls redundant keyframes (LocalMapTrackerConfig::culling, ORB-SLAM2's rule).
     bool cull_keyframes = false;
+    /// Evidence over time (stages/dynamic_belief.hpp): off by default, the single-frame pipeline.
+    DynamicBeliefConfig belief;
 
     /// @throws InvalidArgument for a rule mode without a CSV to fit on, an MLP mode without a
     /// model, features out of [100, 100000], a negative or non-finite depth, or a bad detector
@@ -92,6 +94,7 @@ struct VoRunConfig {
         if (!(max_depth_m >= 0.0) || max_depth_m == std::numeric_limits<double>::infinity())
             throw InvalidArgument("max depth " + std::to_string(max_depth_m) + " m is not finite and >= 0");
         if (threads != 1 && threads != 2) throw InvalidArgument("threads " + std::to_string(threads) + " is not 1 or 2");
+        belief.validate();
     }
 };
 
@@ -157,7 +160,7 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
     pc.mode = config.mode;
     RobustPoseSolverConfig solver_config;
     solver_config.ransac.seed = config.seed;
-    FilterPipeline pipeline(pc, std::move(classifier), RobustPoseSolver(solver_config));
+    FilterPipeline pipeline(pc, std::move(classifier), RobustPoseSolver(solver_config), DynamicBelief(config.belief));
     vo::StereoVoConfig vc;
     vc.frontend.features = config.features;
     vc.frontend.max_depth_m = static_cast<float>(config.max_depth_m);

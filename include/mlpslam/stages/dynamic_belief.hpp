@@ -1,0 +1,259 @@
+#pragma once
+/// @file stages/dynamic_belief.hpp
+/// Evidence over time: the pipeline's stage after the classifier. A SLAM system sees the same
+/// object, and the same feature, for many frames; judging each point alone in one frame pair
+/// throws that away. DynamicBelief keeps a dynamic belief (log-odds) per feature track and per
+/// object track, accumulated from the classifier's probabilities with a decay and a cap, and
+/// labels each candidate from its own belief and its object's:
+///
+///     l      = logit(p_dynamic), p clamped to [floor, 1 - floor]   (the frame's evidence)
+///     L_obj <- clamp(decay^dt * L_obj + mean of l over the object's candidates, +-cap)
+///     L_pt  <- clamp(decay^dt * L_pt + l, +-cap)
+///     dynamic  when  L_pt + object_weight * L_obj > threshold,
+///              or when the classifier refused it in this frame (keep_frame_refusals, default)
+///
+/// A point or object seen for the first time (or not for `forget_frames` frames) starts from its
+/// frame's evidence, and an object enters the decision only from its second frame, so new points
+/// of new objects get the single-frame decision. A mover whose single-frame probabilities hover
+/// near the threshold is caught as they add up; the cap bounds how long a car that pulls away
+/// stays "static" (two to three frames at the defaults). With keep_frame_refusals off the beliefs
+/// also take refusals back (a parked car that looked static for many frames keeps its points
+/// through one noisy frame): better labels, a worse pose on the streets measured, because what the
+/// classifier refuses on a static object is mostly that frame's outliers (docs/belief.md).
+/// Deterministic; no allocation once the tables have grown to the scene. EvidenceStage is the
+/// concept a replacement satisfies.
+
+#include <mlpslam/error.hpp>
+#include <mlpslam/types.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <concepts>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace mlpslam {
+
+/// One frame's candidates as the evidence stage sees them, in the classifier's batch order.
+struct CandidateEvidence {
+    /// The classifier's probability of dynamic per candidate; empty when it gives labels only
+    /// (the rules, the SVM): the stage then reads `verdict` as evidence of a fixed strength.
+    std::span<const float> p_dynamic;
+    std::span<const std::uint8_t> verdict;    ///< the single-frame label: 0 static, 1 dynamic
+    std::span<const std::uint64_t> point_id;  ///< feature-track identity (kNoPointId: none); empty: none
+    std::span<const int> track_id;            ///< the object's track id (< 0: untracked); empty: none
+    /// The call re-runs the frame of the previous call (the frontend matched it again): its
+    /// evidence replaces the previous call's instead of adding to it.
+    bool repeat_of_last_frame = false;
+};
+
+/// A stage that turns the classifier's single-frame verdicts into the pipeline's labels
+/// (labels.size() >= the candidate count, 0 static / 1 dynamic), returning how many labels
+/// differ from the verdicts. Called once per FilterPipeline::process in the classifier modes,
+/// with zero candidates too (time passes for the stage).
+template <class S>
+concept EvidenceStage = requires(S& stage, const CandidateEvidence& evidence, std::span<std::uint8_t> labels) {
+    { stage.update(evidence, labels) } -> std::convertible_to<std::size_t>;
+};
+
+/// Settings of DynamicBelief (see the file comment for the rule).
+struct DynamicBeliefConfig {
+    bool enabled = false;               ///< false: the verdicts pass unchanged (the single-frame pipeline)
+    float decay = 0.8f;                 ///< per frame, on both beliefs, in (0, 1]
+    float cap = 4.0f;                   ///< |belief| at most this, log-odds (> 0)
+    float object_weight = 1.0f;         ///< weight of the object's belief in the decision (>= 0)
+    float threshold = 0.0f;             ///< dynamic above this combined log-odds (0: p = 0.5)
+    float probability_floor = 0.02f;    ///< p clamped to [floor, 1 - floor] before the logit, in (0, 0.5)
+    float label_evidence = 2.0f;        ///< log-odds of one verdict of a classifier without probabilities (> 0)
+    std::uint32_t forget_frames = 10;   ///< an identity unseen for longer starts anew (>= 1, <= 1000)
+    /// A candidate the classifier refuses in this frame stays refused whatever the beliefs say:
+    /// the beliefs only add refusals. (A static object's point whose errors disagree with the
+    /// coarse pose in one frame is an outlier of that frame, whatever the object does.) Chosen
+    /// for the pose over the evidence suite (docs/belief.md); false: the beliefs may overrule.
+    bool keep_frame_refusals = true;
+
+    /// @throws InvalidArgument naming the first setting out of range.
+    void validate() const {
+        auto bad = [](const char* name, double v, const char* range) {
+            return InvalidArgument(std::string("belief ") + name + " " + std::to_string(v) + " is not " + range);
+        };
+        if (!(decay > 0.0f && decay <= 1.0f)) throw bad("decay", decay, "in (0, 1]");
+        if (!(cap > 0.0f && std::isfinite(cap))) throw bad("cap", cap, "finite and > 0");
+        if (!(object_weight >= 0.0f && std::isfinite(object_weight))) throw bad("object weight", object_weight, "finite and >= 0");
+        if (!std::isfinite(threshold)) throw bad("threshold", threshold, "finite");
+        if (!(probability_floor > 0.0f && probability_floor < 0.5f)) throw bad("probability floor", probability_floor, "in (0, 0.5)");
+        if (!(label_evidence > 0.0f && std::isfinite(label_evidence))) throw bad("label evidence", label_evidence, "finite and > 0");
+        if (forget_frames < 1 || forget_frames > 1000) throw bad("forget frames", forget_frames, "in [1, 1000]");
+    }
+};
+
+/// The bundled EvidenceStage (see the file comment). Not thread-safe: one per pipeline.
+class DynamicBelief {
+public:
+    /// @throws InvalidArgument from DynamicBeliefConfig::validate.
+    explicit DynamicBelief(DynamicBeliefConfig config = {}) : config_(config) {
+        config_.validate();
+        decay_pow_.resize(config_.forget_frames + 1);
+        float d = 1.0f;
+        for (float& x : decay_pow_) x = d, d *= config_.decay;
+    }
+
+    [[nodiscard]] bool enabled() const noexcept { return config_.enabled; }
+    [[nodiscard]] const DynamicBeliefConfig& config() const noexcept { return config_; }
+
+    /// Labels the frame's candidates (see EvidenceStage). Disabled: copies the verdicts.
+    /// Inconsistent span sizes are a programming error of the caller: the stage then uses only
+    /// what every span covers and labels the rest by their verdicts.
+    std::size_t update(const CandidateEvidence& in, std::span<std::uint8_t> labels) {
+        const std::size_t n = std::min(in.verdict.size(), labels.size());
+        std::copy_n(in.verdict.begin(), n, labels.begin());
+        if (!config_.enabled) return 0;
+        if (!in.repeat_of_last_frame && staged_) {
+            points_.swap(next_points_);
+            objects_.swap(next_objects_);
+            ++frame_;
+        }
+        staged_ = true;
+        const bool has_p = in.p_dynamic.size() >= n;
+        const bool has_ids = in.point_id.size() >= n;
+        const bool has_tracks = in.track_id.size() >= n;
+
+        // The frame's evidence per candidate, and per object its mean.
+        evidence_.resize(n);
+        for (std::size_t k = 0; k < n; ++k) evidence_[k] = has_p ? log_odds(in.p_dynamic[k]) : verdict_evidence(in.verdict[k]);
+        frame_objects_.clear();
+        if (has_tracks)
+            for (std::size_t k = 0; k < n; ++k)
+                if (in.track_id[k] >= 0) frame_objects_.push_back({static_cast<std::uint64_t>(in.track_id[k]), evidence_[k], frame_});
+        pool_by_id(frame_objects_);  // one entry per object: the sum of its evidence, then the mean
+
+        // The objects' beliefs after this frame (first frame of an object: its mean evidence).
+        for (Entry& o : frame_objects_) {
+            const Entry* old = find(objects_, o.id);
+            o.known = old != nullptr;
+            o.log_odds = clamp(old ? decayed(*old) + o.log_odds : o.log_odds);
+        }
+
+        // Each candidate's belief and label.
+        frame_points_.clear();
+        std::size_t changed = 0;
+        for (std::size_t k = 0; k < n; ++k) {
+            float point = evidence_[k];
+            if (has_ids && in.point_id[k] != kNoPointId) {
+                if (const Entry* old = find(points_, in.point_id[k])) point = clamp(decayed(*old) + evidence_[k]);
+                frame_points_.push_back({in.point_id[k], point, frame_});
+            }
+            float score = point;
+            if (has_tracks && in.track_id[k] >= 0) {
+                const Entry* o = find(frame_objects_, static_cast<std::uint64_t>(in.track_id[k]));
+                if (o && o->known) score += config_.object_weight * o->log_odds;
+            }
+            const std::uint8_t label = score > config_.threshold || (config_.keep_frame_refusals && in.verdict[k] != 0) ? 1 : 0;
+            changed += label != labels[k];
+            labels[k] = label;
+        }
+        std::sort(frame_points_.begin(), frame_points_.end(), by_id);
+        frame_points_.erase(std::unique(frame_points_.begin(), frame_points_.end(), same_id), frame_points_.end());
+
+        merge(points_, frame_points_, next_points_);
+        merge(objects_, frame_objects_, next_objects_);
+        return changed;
+    }
+
+    /// Feature tracks and objects the stage remembers (after the last update).
+    [[nodiscard]] std::size_t remembered_points() const noexcept { return next_points_.size(); }
+    [[nodiscard]] std::size_t remembered_objects() const noexcept { return next_objects_.size(); }
+    /// The belief about an object after the last update (nullopt-like NaN when it has none).
+    [[nodiscard]] float object_belief(int track_id) const noexcept {
+        const Entry* e = track_id < 0 ? nullptr : find(next_objects_, static_cast<std::uint64_t>(track_id));
+        return e ? e->log_odds : std::numeric_limits<float>::quiet_NaN();
+    }
+    /// The belief about a feature track after the last update (NaN when it has none).
+    [[nodiscard]] float point_belief(std::uint64_t point_id) const noexcept {
+        const Entry* e = find(next_points_, point_id);
+        return e ? e->log_odds : std::numeric_limits<float>::quiet_NaN();
+    }
+    /// Forgets everything (a new sequence).
+    void reset() noexcept {
+        points_.clear(), next_points_.clear(), objects_.clear(), next_objects_.clear();
+        frame_ = 0, staged_ = false;
+    }
+
+private:
+    struct Entry {
+        std::uint64_t id = 0;
+        float log_odds = 0.0f;
+        std::uint32_t frame = 0;  ///< frame of the last evidence
+        bool known = false;       ///< scratch: the object had a belief before this frame
+    };
+    static bool by_id(const Entry& a, const Entry& b) noexcept { return a.id < b.id; }
+    static bool same_id(const Entry& a, const Entry& b) noexcept { return a.id == b.id; }
+
+    [[nodiscard]] float log_odds(float p) const noexcept {
+        if (!(p == p)) p = 0.5f;  // NaN: no evidence
+        const float f = config_.probability_floor;
+        p = std::clamp(p, f, 1.0f - f);
+        return std::log(p / (1.0f - p));
+    }
+    [[nodiscard]] float verdict_evidence(std::uint8_t v) const noexcept { return v ? config_.label_evidence : -config_.label_evidence; }
+    [[nodiscard]] float clamp(float x) const noexcept { return std::clamp(x, -config_.cap, config_.cap); }
+    [[nodiscard]] float decayed(const Entry& e) const noexcept { return decay_pow_[frame_ - e.frame] * e.log_odds; }
+
+    // The entry of `id` in the sorted `table` if it is still remembered (seen within
+    // forget_frames), else nullptr.
+    [[nodiscard]] const Entry* find(const std::vector<Entry>& table, std::uint64_t id) const noexcept {
+        const auto it = std::lower_bound(table.begin(), table.end(), id, [](const Entry& e, std::uint64_t x) { return e.id < x; });
+        if (it == table.end() || it->id != id || frame_ - it->frame > config_.forget_frames) return nullptr;
+        return &*it;
+    }
+
+    // Sorts `entries` by id and replaces each id's run by one entry holding the run's mean.
+    static void pool_by_id(std::vector<Entry>& entries) {
+        // by id, then by value: the sums run in one defined order (std::sort allocates nothing)
+        std::sort(entries.begin(), entries.end(),
+                  [](const Entry& a, const Entry& b) { return a.id != b.id ? a.id < b.id : a.log_odds < b.log_odds; });
+        std::size_t out = 0;
+        for (std::size_t i = 0; i < entries.size();) {
+            std::size_t j = i;
+            double sum = 0.0;
+            for (; j < entries.size() && entries[j].id == entries[i].id; ++j) sum += entries[j].log_odds;
+            entries[out] = entries[i];
+            entries[out].log_odds = static_cast<float>(sum / static_cast<double>(j - i));
+            ++out, i = j;
+        }
+        entries.resize(out);
+    }
+
+    // out = `fresh` (this frame's, sorted, unique) and the entries of `old` this frame did not
+    // update that are still remembered, sorted by id.
+    void merge(const std::vector<Entry>& old, const std::vector<Entry>& fresh, std::vector<Entry>& out) const {
+        out.clear();
+        std::size_t i = 0, j = 0;
+        while (i < old.size() || j < fresh.size()) {
+            if (j == fresh.size() || (i < old.size() && old[i].id < fresh[j].id)) {
+                if (frame_ - old[i].frame < config_.forget_frames) out.push_back(old[i]);
+                ++i;
+            } else {
+                if (i < old.size() && old[i].id == fresh[j].id) ++i;
+                out.push_back(fresh[j++]);
+            }
+        }
+    }
+
+    DynamicBeliefConfig config_;
+    std::vector<float> decay_pow_;  // decay^dt for dt in [0, forget_frames]
+    std::vector<Entry> points_, next_points_, frame_points_;
+    std::vector<Entry> objects_, next_objects_, frame_objects_;
+    std::vector<float> evidence_;
+    std::uint32_t frame_ = 0;
+    bool staged_ = false;  // next_* hold an update not yet committed
+};
+
+static_assert(EvidenceStage<DynamicBelief>);
+
+}  // namespace mlpslam

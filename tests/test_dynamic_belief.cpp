@@ -1,0 +1,287 @@
+// DynamicBelief (stages/dynamic_belief.hpp): evidence over time per feature track and per object,
+// on scripted probabilities: the single-frame start, a parked car through a noisy frame, a weak
+// mover adding up, a car that pulls away, repeats of a frame, forgetting, no allocation after
+// warm-up, the settings it refuses, and the pipeline that hands it its candidates.
+
+#include "alloc_counter.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <mlpslam/pipeline/filter_pipeline.hpp>
+#include <mlpslam/stages/dynamic_belief.hpp>
+
+#include <cstdint>
+#include <numeric>
+#include <vector>
+
+using namespace mlpslam;
+
+namespace {
+
+/// One object's points in one frame: the same ids every frame, one probability for all.
+struct ObjectFrame {
+    std::vector<float> p;
+    std::vector<std::uint8_t> verdict;
+    std::vector<std::uint64_t> ids;
+    std::vector<int> tracks;
+    std::vector<std::uint8_t> labels;
+
+    ObjectFrame(std::size_t n, std::uint64_t first_id, int track) : p(n), verdict(n), ids(n), tracks(n, track), labels(n) {
+        std::iota(ids.begin(), ids.end(), first_id);
+    }
+    ObjectFrame& with(float probability) {
+        for (std::size_t k = 0; k < p.size(); ++k) p[k] = probability, verdict[k] = probability > 0.5f ? 1 : 0;
+        return *this;
+    }
+    std::size_t update(DynamicBelief& b, bool repeat = false) {
+        return b.update(CandidateEvidence{p, verdict, ids, tracks, repeat}, labels);
+    }
+    [[nodiscard]] std::size_t dynamic() const { return static_cast<std::size_t>(std::count(labels.begin(), labels.end(), 1)); }
+};
+
+DynamicBeliefConfig enabled() {
+    DynamicBeliefConfig c;
+    c.enabled = true;
+    return c;
+}
+
+/// Enabled, the beliefs also taking refusals back.
+DynamicBeliefConfig overruling() {
+    DynamicBeliefConfig c = enabled();
+    c.keep_frame_refusals = false;
+    return c;
+}
+
+}  // namespace
+
+TEST_CASE("DynamicBelief disabled passes the verdicts through", "[belief]") {
+    DynamicBelief b;
+    CHECK_FALSE(b.enabled());
+    ObjectFrame f(6, 1, 3);
+    for (int t = 0; t < 5; ++t) {
+        f.with(t % 2 ? 0.9f : 0.1f);
+        CHECK(f.update(b) == 0);
+        CHECK(f.labels == f.verdict);
+    }
+    CHECK(b.remembered_points() == 0);
+}
+
+TEST_CASE("DynamicBelief: new points of a new object get the single-frame decision", "[belief]") {
+    DynamicBelief b(enabled());
+    ObjectFrame f(4, 1, 7);
+    f.p = {0.2f, 0.7f, 0.49f, 0.51f};
+    f.verdict = {0, 1, 0, 1};
+    CHECK(f.update(b) == 0);
+    CHECK(f.labels == f.verdict);
+    CHECK(b.remembered_points() == 4);
+    CHECK(b.remembered_objects() == 1);
+}
+
+TEST_CASE("DynamicBelief overruling: a parked car keeps its points through one noisy frame", "[belief]") {
+    DynamicBelief b(overruling());
+    ObjectFrame car(20, 100, 5);
+    for (int t = 0; t < 20; ++t) {
+        car.with(0.1f).update(b);
+        CHECK(car.dynamic() == 0);
+    }
+    CHECK(b.object_belief(5) == Approx(-4.0f));  // at the cap
+    // one frame in which every error of the car looks dynamic
+    const std::size_t changed = car.with(0.9f).update(b);
+    CHECK(car.dynamic() == 0);
+    CHECK(changed == 20);
+    // and a new point of the car seen in that frame (no history) is kept by the car's belief
+    DynamicBelief b2(overruling());
+    for (int t = 0; t < 20; ++t) car.with(0.1f).update(b2);
+    ObjectFrame both(21, 100, 5);
+    both.ids[20] = 999;
+    both.with(0.1f);
+    both.p[20] = 0.9f, both.verdict[20] = 1;
+    both.update(b2);
+    CHECK(both.labels[20] == 0);
+}
+
+TEST_CASE("DynamicBelief by default keeps the classifier's refusals and only adds its own", "[belief]") {
+    DynamicBelief b(enabled());
+    REQUIRE(b.config().keep_frame_refusals);
+    ObjectFrame car(20, 100, 5);
+    for (int t = 0; t < 20; ++t) car.with(0.1f).update(b);
+    CHECK(car.with(0.9f).update(b) == 0);  // the noisy frame's refusals stand: that frame's outliers
+    CHECK(car.dynamic() == 20);
+    CHECK(b.object_belief(5) < 0.0f);      // while the car is still believed static
+}
+
+TEST_CASE("DynamicBelief: a mover whose single-frame probabilities hover at the threshold is caught", "[belief]") {
+    DynamicBelief b(enabled());
+    ObjectFrame mover(10, 1, 2);
+    std::size_t single_frame_dynamic = 0, belief_dynamic_late = 0;
+    for (int t = 0; t < 12; ++t) {
+        mover.with(t % 2 == 0 ? 0.62f : 0.46f).update(b);  // dynamic, static, dynamic, ...
+        single_frame_dynamic += std::count(mover.verdict.begin(), mover.verdict.end(), 1);
+        if (t >= 4) belief_dynamic_late += mover.dynamic();
+    }
+    CHECK(single_frame_dynamic == 60);         // half the frames
+    CHECK(belief_dynamic_late == 8 * 10);      // every point of every frame once the evidence added up
+}
+
+TEST_CASE("DynamicBelief: a car that pulls away is caught within three frames", "[belief]") {
+    DynamicBelief b(enabled());
+    ObjectFrame car(15, 1, 9);
+    for (int t = 0; t < 30; ++t) car.with(0.05f).update(b);
+    int frames_to_catch = -1;
+    for (int t = 0; t < 10 && frames_to_catch < 0; ++t) {
+        car.with(0.95f).update(b);
+        if (car.dynamic() == car.labels.size()) frames_to_catch = t + 1;
+    }
+    CHECK(frames_to_catch >= 1);
+    CHECK(frames_to_catch <= 3);
+}
+
+TEST_CASE("DynamicBelief: a repeated frame replaces its evidence, it does not add to it", "[belief]") {
+    DynamicBelief once(enabled()), twice(enabled());
+    ObjectFrame a(8, 1, 4), b(8, 1, 4);
+    for (int t = 0; t < 6; ++t) {
+        a.with(0.3f).update(once);
+        // the frontend tried the frame twice: the first attempt's (different) evidence is dropped
+        b.with(0.95f).update(twice);
+        b.with(0.3f).update(twice, true);
+        CHECK(a.labels == b.labels);
+        CHECK(once.object_belief(4) == twice.object_belief(4));
+        CHECK(once.point_belief(3) == twice.point_belief(3));
+    }
+}
+
+TEST_CASE("DynamicBelief forgets a feature track unseen for longer than forget_frames", "[belief]") {
+    DynamicBeliefConfig c = enabled();
+    c.forget_frames = 3;
+    c.object_weight = 0.0f;
+    DynamicBelief b(c);
+    ObjectFrame p(1, 42, -1), other(1, 7, -1);
+    for (int t = 0; t < 10; ++t) p.with(0.05f).update(b);
+    CHECK(b.point_belief(42) == Approx(-4.0f));
+    for (int t = 0; t < 2; ++t) other.with(0.5f).update(b);
+    CHECK(b.point_belief(42) == Approx(-4.0f));  // still remembered: the next frame is three away
+    other.update(b);
+    CHECK(std::isnan(b.point_belief(42)));       // the next frame would be four away: forgotten
+    p.with(0.7f).update(b);
+    CHECK(p.labels[0] == 1);  // starts anew: the single-frame decision
+    CHECK(b.point_belief(42) == Approx(std::log(0.7f / 0.3f)));
+}
+
+TEST_CASE("DynamicBelief with labels only reads the verdicts as evidence, and without identities pools per object", "[belief]") {
+    DynamicBelief b(overruling());
+    std::vector<std::uint8_t> verdict(6, 0), labels(6);
+    std::vector<int> tracks(6, 1);
+    for (int t = 0; t < 10; ++t) b.update(CandidateEvidence{{}, verdict, {}, tracks, false}, labels);
+    verdict[2] = 1;
+    b.update(CandidateEvidence{{}, verdict, {}, tracks, false}, labels);
+    CHECK(labels[2] == 0);  // the object's static belief outweighs one verdict
+    CHECK(b.remembered_points() == 0);
+    CHECK(b.remembered_objects() == 1);
+}
+
+TEST_CASE("DynamicBelief allocates nothing per frame once its tables have grown", "[belief]") {
+    DynamicBelief b(enabled());
+    ObjectFrame car(200, 1, 1), mover(100, 1000, 2);
+    for (int t = 0; t < 3; ++t) car.with(0.2f).update(b), mover.with(0.8f).update(b);
+    mlpslam::test::CountAllocations count;
+    for (int t = 0; t < 20; ++t) car.with(t % 3 ? 0.2f : 0.7f).update(b), mover.with(0.8f).update(b);
+    CHECK(count.count() == 0);
+}
+
+TEST_CASE("DynamicBeliefConfig refuses settings out of range, naming them", "[belief]") {
+    auto refused = [](auto set) {
+        DynamicBeliefConfig c;
+        set(c);
+        CHECK_THROWS_AS(c.validate(), InvalidArgument);
+        CHECK_THROWS_AS(DynamicBelief(c), InvalidArgument);
+    };
+    refused([](DynamicBeliefConfig& c) { c.decay = 0.0f; });
+    refused([](DynamicBeliefConfig& c) { c.decay = 1.5f; });
+    refused([](DynamicBeliefConfig& c) { c.cap = std::numeric_limits<float>::quiet_NaN(); });
+    refused([](DynamicBeliefConfig& c) { c.object_weight = -1.0f; });
+    refused([](DynamicBeliefConfig& c) { c.threshold = std::numeric_limits<float>::infinity(); });
+    refused([](DynamicBeliefConfig& c) { c.probability_floor = 0.5f; });
+    refused([](DynamicBeliefConfig& c) { c.forget_frames = 0; });
+    DynamicBeliefConfig c;
+    c.decay = 2.0f;
+    CHECK_THROWS_WITH(c.validate(), Catch::Contains("decay"));
+    // a NaN probability is no evidence, not a crash
+    DynamicBelief b(enabled());
+    ObjectFrame f(2, 1, 1);
+    f.p = {std::numeric_limits<float>::quiet_NaN(), 0.9f};
+    f.verdict = {0, 1};
+    f.update(b);
+    CHECK(f.labels[0] == 0);
+    CHECK(f.labels[1] == 1);
+}
+
+namespace {
+
+/// Labels every candidate with a scripted probability (the same for all): a ScoringBatchClassifier
+/// with the MLP's classify_and_score, so the pipeline hands its probabilities to the belief.
+struct ScriptedProbability {
+    float p = 0.1f;
+    void classify(const PointBatch& batch, std::span<std::uint8_t> labels) const {
+        for (std::size_t i = 0; i < batch.size(); ++i) labels[i] = p > 0.5f ? 1 : 0;
+    }
+    void classify_and_score(const PointBatch& batch, std::span<std::uint8_t> labels, std::span<float> scores) const {
+        classify(batch, labels);
+        for (std::size_t i = 0; i < batch.size() && i < scores.size(); ++i) scores[i] = p;
+    }
+};
+
+struct IdentitySolver {
+    PoseEstimate solve(const StereoCamera&, std::span<const Correspondence>, std::span<const std::uint8_t>,
+                       const RigidMotion& initial) const {
+        PoseEstimate e;
+        e.ok = true;
+        e.motion = initial;
+        e.inliers = 10;
+        return e;
+    }
+};
+
+}  // namespace
+
+TEST_CASE("FilterPipeline hands the candidates' probabilities, feature tracks and objects to the belief", "[belief][pipeline]") {
+    StereoCamera cam;
+    cam.fx = cam.fy = 700, cam.cx = 600, cam.cy = 180, cam.baseline_m = 0.5, cam.width_px = 1200, cam.height_px = 370;
+    // 12 points on one car 10 m ahead, in its box, every one a candidate
+    std::vector<Correspondence> points;
+    std::vector<std::uint64_t> ids;
+    for (int i = 0; i < 12; ++i) {
+        Correspondence c;
+        c.u1 = c.u2 = 560.0f + 6.0f * static_cast<float>(i), c.v1 = c.v2 = 190.0f;
+        c.depth1_m = 10.0f, c.right_u2 = c.u2 - 35.0f;
+        points.push_back(c);
+        ids.push_back(static_cast<std::uint64_t>(i + 1));
+    }
+    const std::vector<ObjectBox> boxes{{ObjectClass::Car, 3, 1.0f, BoundingBox{540.0f, 170.0f, 650.0f, 210.0f}}};
+    std::vector<std::uint8_t> gray(1200 * 370, 100);
+    PipelineConfig pc;
+    pc.mode = FilterMode::Full;
+    FilterPipeline single(pc, ScriptedProbability{}, IdentitySolver{});
+    FilterPipeline with_belief(pc, ScriptedProbability{}, IdentitySolver{}, DynamicBelief(overruling()));
+    auto frame = [&] {
+        FrameData f;
+        f.camera = cam;
+        f.correspondences = points;
+        f.boxes = boxes;
+        f.point_ids = ids;
+        f.previous_left = f.current_left = GrayImageView{gray.data(), 1200, 370, 1200};
+        return f;
+    };
+    for (int t = 0; t < 10; ++t) {
+        FrameData a = frame(), b = frame();
+        single.process(a), with_belief.process(b);
+        REQUIRE(with_belief.last_report().candidates == 12);
+    }
+    single.classifier().p = with_belief.classifier().p = 0.8f;  // one noisy frame
+    FrameData a = frame(), b = frame();
+    single.process(a), with_belief.process(b);
+    CHECK(single.last_report().dynamic == 12);
+    CHECK(with_belief.last_report().dynamic == 0);
+    CHECK(with_belief.last_report().belief_overruled == 12);
+    CHECK(single.last_report().belief_overruled == 0);
+    CHECK(with_belief.belief().object_belief(3) < 0.0f);
+}
