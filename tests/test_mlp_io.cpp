@@ -72,7 +72,7 @@ TEST_CASE("MLP weights file errors name the file and the line", "[mlp][io]") {
     // 9 layer 3 4, 10-13 rows, 14 bias, 15 layer 4 2, 16-17 rows, 18 bias, 19 end.
     CHECK(parse_error(good) == "no error");
     CHECK_THAT(good, Catch::StartsWith("mlpslam-mlp 2\ndims 3\ninputs e_I e_D e_Re\n"));
-    CHECK_THAT(parse_error(replace_line(good, 1, "mlpslam-mlp 3")), Catch::Contains("model.txt:1") && Catch::Contains("version"));
+    CHECK_THAT(parse_error(replace_line(good, 1, "mlpslam-mlp 4")), Catch::Contains("model.txt:1") && Catch::Contains("version"));
     CHECK_THAT(parse_error(replace_line(good, 1, "hello")), Catch::Contains("model.txt:1"));
     CHECK_THAT(parse_error(replace_line(good, 3, "inputs e_I e_D")), Catch::Contains("model.txt:3") && Catch::Contains("names"));
     CHECK_THAT(parse_error(replace_line(good, 3, "inputs e_I e_D e_I")), Catch::Contains("model.txt:3") && Catch::Contains("twice"));

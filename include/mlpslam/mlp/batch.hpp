@@ -81,10 +81,12 @@ public:
         classifier_.emplace(std::move(r.model), backend_);
     }
 
-    /// labels[i] = argmax of the logits of point i. No allocation once warmed up.
+    /// labels[i] = 1 where the calibrated p(dynamic) of point i exceeds the model's threshold
+    /// (MlpClassifier::classify: without an operating point the argmax of the logits). No
+    /// allocation once warmed up.
     /// @throws InvalidArgument naming an input the batch lacks; Error before fit().
     void classify(const PointBatch& batch, std::span<std::uint8_t> labels) { classify_and_score(batch, labels, {}); }
-    /// scores[i] = softmax probability of dynamic. @throws as classify().
+    /// scores[i] = softmax(logits / T)[1], the calibrated probability of dynamic. @throws as classify().
     void dynamic_score(const PointBatch& batch, std::span<float> scores) { classify_and_score(batch, {}, scores); }
     /// Labels and scores in one pass (either span may be empty). @throws as classify().
     void classify_and_score(const PointBatch& batch, std::span<std::uint8_t> labels, std::span<float> scores) {
@@ -93,6 +95,16 @@ public:
             throw InvalidArgument("MlpBatchClassifier: output spans smaller than the batch");
         const FeatureView x = inputs_.gather(batch, rows_);
         classifier_->classify_and_score(x, labels, scores);
+    }
+    /// The raw logits (not divided by T), class-major: logits[c * batch.size() + i] (what
+    /// fit_temperature reads). @throws as classify(); InvalidArgument when `logits` holds fewer
+    /// than 2 * batch.size() values.
+    void logits(const PointBatch& batch, std::span<float> logits) {
+        if (!classifier_) throw Error("MlpBatchClassifier: logits before fit");
+        if (logits.size() < kMlpOutputs * batch.size())
+            throw InvalidArgument("MlpBatchClassifier: logits span smaller than twice the batch");
+        const FeatureView x = inputs_.gather(batch, rows_);
+        classifier_->logits(x, logits.first(kMlpOutputs * batch.size()));
     }
 
     /// Shape, backend, inputs; preset, epochs and best epoch after training, provenance when loaded.
@@ -108,6 +120,10 @@ public:
         if (pretrained_) {
             p.push_back({"inputs", inputs_.names()});
             p.push_back({"trained_on", classifier_->model().trained_on});
+            if (const auto& m = classifier_->model(); m.has_operating_point()) {
+                p.push_back({"temperature", static_cast<double>(m.softmax_temperature())});
+                p.push_back({"threshold", static_cast<double>(m.decision_threshold())});
+            }
         } else {
             p.push_back({"preset", config_.preset});
             p.push_back({"epochs", static_cast<std::int64_t>(config_.trainer.epochs)});

@@ -2,6 +2,8 @@
 /// @file mlp/classifier.hpp
 /// MlpClassifier: the paper's dynamic/static discriminator (section 3.3 of MLP-SLAM): an MLP
 /// D -> hidden... -> 2 on normalised error features, argmax for the label, softmax for a score.
+/// A model with an operating point (MlpModel::temperature, threshold; mlp/calibration.hpp) scores
+/// softmax(logits / T) and labels dynamic where that probability exceeds the threshold.
 /// Inference runs on a scalar, an AVX2+FMA or an AVX-512 kernel, picked once at construction
 /// from the CPU's features (or forced by the caller); the batch path allocates nothing, throws
 /// nothing and makes no virtual call.
@@ -17,6 +19,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -94,6 +97,10 @@ public:
             throw InvalidArgument("MLP backend '" + std::string(to_string(backend)) +
                                   "' is not supported by this CPU or build");
         backend_ = backend == MlpBackend::Auto ? best_mlp_backend() : backend;
+        // p = 1 / (1 + exp(-(l1 - l0) / T)) > t  <=>  l1 - l0 > T log(t / (1 - t)); 0 for t = 0.5
+        const double t = model_.decision_threshold(), temperature = model_.softmax_temperature();
+        score_scale_ = static_cast<float>(1.0 / temperature);
+        label_margin_ = static_cast<float>(temperature * std::log(t / (1.0 - t)));
         std::size_t floats = detail::scalar_mlp_workspace_floats(model_);
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
         if (backend_ == MlpBackend::Avx2) {
@@ -114,7 +121,9 @@ public:
     /// The model as given (unfolded).
     [[nodiscard]] const MlpModel& model() const noexcept { return model_; }
 
-    /// labels[i] = argmax of the two logits of point i (0 static, 1 dynamic; a tie gives 0).
+    /// labels[i] = 1 (dynamic) when the calibrated p(dynamic) of point i exceeds the model's
+    /// threshold, else 0 (static); decided on the logits, l1 - l0 > T log(t / (1 - t)), so at
+    /// threshold 0.5 (any T) it is the argmax of the two logits (a tie gives 0).
     /// Precondition: features.dims >= input_dims() and labels.size() >= features.count; when it
     /// does not hold, nothing is written (and a debug build asserts).
     void classify(FeatureView features, std::span<std::uint8_t> labels) noexcept {
@@ -122,13 +131,14 @@ public:
         run(features, {nullptr, features.count, labels.data(), nullptr});
     }
 
-    /// scores[i] = softmax probability of class 1 (dynamic) for point i. Precondition as classify.
+    /// scores[i] = softmax(logits / T)[1], the calibrated probability that point i is dynamic
+    /// (T = 1 without a temperature). Precondition as classify.
     void dynamic_score(FeatureView features, std::span<float> scores) noexcept {
         if (!check(features, scores.size())) return;
         run(features, {nullptr, features.count, nullptr, scores.data()});
     }
 
-    /// Raw logits, class-major: logits[c * features.count + i] is logit c of point i.
+    /// Raw logits (not divided by T), class-major: logits[c * features.count + i] is logit c of point i.
     /// Precondition: features.dims >= input_dims() and logits.size() >= 2 * features.count.
     void logits(FeatureView features, std::span<float> logits) noexcept {
         if (!check(features, logits.size() / kMlpOutputs)) return;
@@ -150,8 +160,10 @@ private:
         assert(ok && "MlpClassifier: feature rows or output span too small");
         return ok;
     }
-    void run(FeatureView features, const detail::MlpOutputs& out) noexcept {
+    void run(FeatureView features, detail::MlpOutputs out) noexcept {
         if (features.count == 0) return;
+        out.score_scale = score_scale_;
+        out.label_margin = label_margin_;
         switch (backend_) {
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
             case MlpBackend::Avx512: detail::avx512::mlp_forward(packed_, features, workspace_.data(), out); return;
@@ -163,6 +175,8 @@ private:
 
     MlpModel model_;
     MlpBackend backend_ = MlpBackend::Scalar;
+    float score_scale_ = 1.0f;   // 1 / T
+    float label_margin_ = 0.0f;  // T log(t / (1 - t)): 0 at threshold 0.5, the argmax
     detail::PackedMlp packed_;
     AlignedVector<float> workspace_;
 };

@@ -1,9 +1,9 @@
 #pragma once
 /// @file mlp/io.hpp
-/// Over 300 lines: the weights format has one reader and one writer that must stay in step (both versions).
+/// Over 300 lines: the weights format has one reader and one writer that must stay in step (all versions).
 /// The MLP weights file: small, versioned, human-readable text.
 ///
-///     mlpslam-mlp 2
+///     mlpslam-mlp 2       <- 3 when the model holds an operating point (temperature, threshold)
 ///     dims 3
 ///     inputs e_I e_D e_Re  <- what each input row is (classify/inputs.hpp), in order
 ///     scaling log1p raw log1p
@@ -17,6 +17,8 @@
 ///     bias 0.01 ...       <- `outputs` values
 ///     layer 64 2
 ///     ...
+///     temperature 1.37    <- version 3 only, each line optional: the softmax temperature T
+///     threshold 0.5       <- and the decision threshold on softmax(logits / T)[1]
 ///     end
 ///
 /// An mlp+ model names its box-context inputs after the errors (`inputs e_I e_D e_Re depth_z
@@ -25,8 +27,10 @@
 /// provides). Numbers are written in the shortest form that reads back to the same float, so save
 /// then load is exact. Lines starting with '#' and blank lines are ignored. trained_on is one line
 /// of free text (line breaks in it are written as spaces; bytes that are not UTF-8 are replaced by
-/// U+FFFD on write and on read, so the text is always valid UTF-8). scripts/export_torch.py
-/// writes the same format.
+/// U+FFFD on write and on read, so the text is always valid UTF-8). A model without an operating
+/// point is written as version 2, byte for byte as before version 3 existed; one with a
+/// temperature or a threshold as version 3, which older readers refuse by its version instead of
+/// classifying with a different operating point. scripts/export_torch.py writes version 1.
 
 #include <mlpslam/classify/normalization.hpp>
 #include <mlpslam/error.hpp>
@@ -41,6 +45,7 @@
 #include <filesystem>
 #include <fstream>
 #include <istream>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <string_view>
@@ -50,8 +55,9 @@ namespace mlpslam {
 
 /// The first line of every weights file, without the version number.
 inline constexpr std::string_view kMlpFileMagic = "mlpslam-mlp";
-/// The version this library writes (it reads 1 and 2).
-inline constexpr int kMlpFileVersion = 2;
+/// The newest version this library writes (it reads 1, 2 and 3; writes 2 for a model without an
+/// operating point, 3 for one with).
+inline constexpr int kMlpFileVersion = 3;
 
 namespace detail {
 
@@ -182,8 +188,9 @@ inline constexpr std::size_t kMlpMaxLayerWidth = limits::kMaxMlpLayerWidth;
 inline void write_mlp(std::ostream& out, const MlpModel& model) {
     model.validate();
     std::string s;
+    const bool operating_point = model.has_operating_point();
     s += kMlpFileMagic;
-    s += ' ' + std::to_string(kMlpFileVersion) + '\n';
+    s += operating_point ? " 3\n" : " 2\n";
     const std::size_t d = model.input_dims();
     s += "dims " + std::to_string(d) + "\ninputs";
     for (const auto& name : model.input_names()) (s += ' ') += name;
@@ -208,6 +215,8 @@ inline void write_mlp(std::ostream& out, const MlpModel& model) {
         for (float v : l.bias) s += ' ', detail::append_mlp_float(s, v);
         s += '\n';
     }
+    if (model.temperature) s += "temperature ", detail::append_mlp_float(s, *model.temperature), s += '\n';
+    if (model.threshold) s += "threshold ", detail::append_mlp_float(s, *model.threshold), s += '\n';
     s += "end\n";
     out << s;
 }
@@ -217,20 +226,24 @@ inline void save_mlp(const std::filesystem::path& path, const MlpModel& model) {
     write_file_atomically(path, [&](std::ostream& out) { write_mlp(out, model); });
 }
 
-/// Parses a weights file (version 1 or 2) from a stream; `name` is used in messages.
+/// Parses a weights file (version 1, 2 or 3) from a stream; `name` is used in messages.
 /// @throws DataError naming `name` and the line for a wrong magic or version, a missing or
 /// surplus value, a number that is not finite, widths that do not chain or exceed the limits
 /// (limits.hpp), a normaliser whose length is not `dims`, input names that are not `dims`
-/// distinct words, a std <= 0, a last layer without 2 outputs, or a truncated file.
+/// distinct words, a std <= 0, a last layer without 2 outputs, a temperature outside
+/// [kMlpMinTemperature, kMlpMaxTemperature] or a threshold outside (0, 1) (or either given twice,
+/// or in a file older than version 3), or a truncated file.
 [[nodiscard]] inline MlpModel parse_mlp(std::istream& in, const std::string& name) {
     detail::MlpFileReader r(in, name);
     MlpModel m;
     r.next("the header 'mlpslam-mlp 2'");
     if (r.tokens().front() != kMlpFileMagic || r.tokens().size() != 2)
-        r.fail("not an mlpslam weights file: expected 'mlpslam-mlp " + std::to_string(kMlpFileVersion) + "'");
-    if (r.tokens()[1] != "1" && r.tokens()[1] != "2")
-        r.fail("unsupported weights file version '" + std::string(r.tokens()[1]) + "', this library reads versions 1 and 2");
+        r.fail("not an mlpslam weights file: expected 'mlpslam-mlp VERSION' (1 to " + std::to_string(kMlpFileVersion) + ")");
+    if (r.tokens()[1] != "1" && r.tokens()[1] != "2" && r.tokens()[1] != "3")
+        r.fail("unsupported weights file version '" + std::string(r.tokens()[1]) +
+               "', this library reads versions 1, 2 and 3");
     const bool version1 = r.tokens()[1] == "1";
+    const bool version3 = r.tokens()[1] == "3";
     r.next("'dims D'");
     r.expect_key("dims", 1);
     const std::size_t d = r.count(1, kMlpMaxInputDims);
@@ -308,7 +321,23 @@ inline void save_mlp(const std::filesystem::path& path, const MlpModel& model) {
         previous = layer.outputs;
         m.layers.push_back(std::move(layer));
     }
-    r.next("'end'");
+    r.next(version3 ? "'temperature T', 'threshold P' or 'end'" : "'end'");
+    while (version3 && (r.tokens().front() == "temperature" || r.tokens().front() == "threshold")) {
+        const bool is_t = r.tokens().front() == "temperature";
+        r.expect_key(r.tokens().front(), 1);
+        std::optional<float>& field = is_t ? m.temperature : m.threshold;
+        if (field) r.fail(std::string("'") + (is_t ? "temperature" : "threshold") + "' is given twice");
+        float v = 0;
+        const bool finite = parse_finite_float(r.tokens()[1], v) == FloatParse::Ok;
+        if (is_t && !(finite && v >= kMlpMinTemperature && v <= kMlpMaxTemperature))
+            r.fail("temperature must be a number in [0.001, 1000], got '" + std::string(r.tokens()[1]) + "'");
+        if (!is_t && !(finite && v > 0.0f && v < 1.0f))
+            r.fail("threshold must be a number in (0, 1), got '" + std::string(r.tokens()[1]) + "'");
+        field = v;
+        r.next("'end'");
+    }
+    if (!version3 && (r.tokens().front() == "temperature" || r.tokens().front() == "threshold"))
+        r.fail("'" + std::string(r.tokens().front()) + "' needs a version-3 file ('mlpslam-mlp 3')");
     r.expect_key("end", 0);
     try {
         m.validate();

@@ -280,12 +280,16 @@ MLPSLAM_DETAIL_TARGET_AVX512 inline void forward_tile(const PackedMlp& m, const 
         in = next;
     }
     if (out.labels && !out.logits && !out.scores) {
-        // Labels only (classify): compare and store bytes in vector registers.
+        // Labels only (classify): compare and store bytes in vector registers; a margin (a
+        // threshold other than 0.5) compares logit 1 - logit 0 with it, as write_mlp_tile_outputs.
+        const bool argmax = out.label_margin == 0.0f;
+        const __m512 margin = _mm512_set1_ps(out.label_margin);
 #pragma GCC unroll 16
         for (int v = 0; v < NV; ++v) {
             const std::size_t left = n - static_cast<std::size_t>(v) * kLanes;
-            const __mmask16 gt = _mm512_cmp_ps_mask(_mm512_load_ps(in + kTile + v * kLanes),
-                                                    _mm512_load_ps(in + v * kLanes), _CMP_GT_OQ);
+            const __m512 l1 = _mm512_load_ps(in + kTile + v * kLanes), l0 = _mm512_load_ps(in + v * kLanes);
+            const __mmask16 gt = argmax ? _mm512_cmp_ps_mask(l1, l0, _CMP_GT_OQ)
+                                        : _mm512_cmp_ps_mask(_mm512_sub_ps(l1, l0), margin, _CMP_GT_OQ);
             const __m128i bytes = _mm_maskz_set1_epi8(gt, 1);
             const __mmask16 keep = left >= kLanes ? static_cast<__mmask16>(0xffff) : static_cast<__mmask16>((1u << left) - 1u);
             _mm_mask_storeu_epi8(out.labels + i0 + static_cast<std::size_t>(v) * kLanes, keep, bytes);

@@ -19,8 +19,12 @@ namespace mlpslam::detail {
 struct MlpOutputs {
     float* logits = nullptr;         ///< class-major: logit c of point i at logits[c * count + i]
     std::size_t count = 0;           ///< points in the batch (the class stride of `logits`)
-    std::uint8_t* labels = nullptr;  ///< argmax (ties give 0, as torch.argmax)
-    float* scores = nullptr;         ///< softmax probability of class 1
+    std::uint8_t* labels = nullptr;  ///< label_margin 0: argmax (ties give 0, as torch.argmax)
+    float* scores = nullptr;         ///< softmax probability of class 1 of the logits times score_scale
+    float score_scale = 1.0f;        ///< 1 / T: the scores are softmax(logits / T)
+    /// Class 1 when logit 1 - logit 0 > label_margin (T logit(threshold): calibrated p > threshold);
+    /// exactly 0: the argmax comparison logit 1 > logit 0.
+    float label_margin = 0.0f;
 };
 
 /// Writes the results of points [i0, i0 + n) from the tile's two logit rows.
@@ -30,10 +34,15 @@ inline void write_mlp_tile_outputs(const float* l0, const float* l1, std::size_t
         for (std::size_t p = 0; p < n; ++p) out.logits[i0 + p] = l0[p];
         for (std::size_t p = 0; p < n; ++p) out.logits[out.count + i0 + p] = l1[p];
     }
-    if (out.labels)
-        for (std::size_t p = 0; p < n; ++p) out.labels[i0 + p] = l1[p] > l0[p] ? 1 : 0;
-    if (out.scores)
-        for (std::size_t p = 0; p < n; ++p) out.scores[i0 + p] = 1.0f / (1.0f + std::exp(l0[p] - l1[p]));
+    if (out.labels) {
+        if (out.label_margin == 0.0f)
+            for (std::size_t p = 0; p < n; ++p) out.labels[i0 + p] = l1[p] > l0[p] ? 1 : 0;
+        else
+            for (std::size_t p = 0; p < n; ++p) out.labels[i0 + p] = l1[p] - l0[p] > out.label_margin ? 1 : 0;
+    }
+    if (out.scores)  // (l0 - l1) * 1.0f is l0 - l1 exactly: an uncalibrated model's scores are unchanged
+        for (std::size_t p = 0; p < n; ++p)
+            out.scores[i0 + p] = 1.0f / (1.0f + std::exp((l0[p] - l1[p]) * out.score_scale));
 }
 
 /// Points per tile of the scalar kernel.

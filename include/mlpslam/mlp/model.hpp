@@ -1,7 +1,8 @@
 #pragma once
 /// @file mlp/model.hpp
 /// The multilayer perceptron's parameters: dense layers D -> hidden... -> 2 with ReLU between
-/// them, float32 weights, and the feature normaliser the model was trained with.
+/// them, float32 weights, the feature normaliser the model was trained with, and optionally its
+/// operating point: a softmax temperature (mlp/calibration.hpp fits it) and a decision threshold.
 
 #include <mlpslam/classify/normalization.hpp>
 #include <mlpslam/error.hpp>
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +21,9 @@ namespace mlpslam {
 inline constexpr std::size_t kMlpMaxInputDims = 16;
 /// Number of logits of every MlpModel: class 0 static, class 1 dynamic.
 inline constexpr std::size_t kMlpOutputs = 2;
+/// Range of a softmax temperature an MlpModel may hold (a fitted one lies well inside it).
+inline constexpr float kMlpMinTemperature = 1e-3f;
+inline constexpr float kMlpMaxTemperature = 1e3f;
 
 /// One dense layer y = W x + b; `weights` is row-major outputs x inputs (PyTorch's nn.Linear layout).
 struct MlpLayer {
@@ -48,6 +53,17 @@ struct MlpModel {
     /// Name of each input row, in order (classify/inputs.hpp: e_I, e_D, e_Re, depth_z, ...);
     /// empty: default_mlp_input_names().
     std::vector<std::string> inputs;
+    /// Softmax temperature T: p(dynamic) = softmax(logits / T)[1]; none: 1 (uncalibrated).
+    std::optional<float> temperature;
+    /// Decision threshold on that p(dynamic): dynamic when p > threshold; none: 0.5 (argmax).
+    std::optional<float> threshold;
+
+    /// T (1 without one).
+    [[nodiscard]] float softmax_temperature() const noexcept { return temperature.value_or(1.0f); }
+    /// The threshold (0.5 without one).
+    [[nodiscard]] float decision_threshold() const noexcept { return threshold.value_or(0.5f); }
+    /// Whether the model holds a temperature or a threshold (its file is then version 3).
+    [[nodiscard]] bool has_operating_point() const noexcept { return temperature.has_value() || threshold.has_value(); }
 
     /// Number of input features D.
     [[nodiscard]] std::size_t input_dims() const noexcept { return layers.empty() ? 0 : layers.front().inputs; }
@@ -126,7 +142,9 @@ struct MlpModel {
     /// Checks shapes and values: 1 <= D <= kMlpMaxInputDims, at most limits::kMaxMlpLayers layers
     /// each at most limits::kMaxMlpLayerWidth wide, consecutive widths chain, the last layer has 2
     /// outputs, every weight, bias, mean is finite, every std finite and > 0, the normaliser has D
-    /// entries, and the input names (when given) are D distinct words of printable ASCII.
+    /// entries, the input names (when given) are D distinct words of printable ASCII, a
+    /// temperature (when given) lies in [kMlpMinTemperature, kMlpMaxTemperature] and a threshold
+    /// (when given) in (0, 1).
     /// @throws InvalidArgument naming the first problem.
     void validate() const {
         if (layers.empty()) throw InvalidArgument("MlpModel: no layers");
@@ -182,6 +200,11 @@ struct MlpModel {
                     if (inputs[j] == w) throw InvalidArgument("MlpModel: input '" + w + "' is named twice");
             }
         }
+        if (temperature && !(*temperature >= kMlpMinTemperature && *temperature <= kMlpMaxTemperature))
+            throw InvalidArgument("MlpModel: temperature " + std::to_string(*temperature) + " outside [" +
+                                  std::to_string(kMlpMinTemperature) + ", " + std::to_string(kMlpMaxTemperature) + "]");
+        if (threshold && !(*threshold > 0.0f && *threshold < 1.0f))
+            throw InvalidArgument("MlpModel: threshold " + std::to_string(*threshold) + " outside (0, 1)");
     }
 };
 
