@@ -168,3 +168,75 @@ TEST_CASE("mlpslam train and predict refuse bad options and models before any wo
     CHECK_NOTHROW(nlohmann::json::parse(out));
     std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("mlpslam calibrate fits a temperature on train's validation part and stores it in the model", "[mlp][cli][calibration]") {
+    const auto dir = test::scratch("mlpslam_test_mlp_cli_calibrate");
+    const std::string csv = (dir / "toy.csv").string(), model = (dir / "m.txt").string(),
+                      calibrated = (dir / "c.txt").string(), report = (dir / "report.json").string();
+    write_labelled_csv(csv, toy_csv_dataset(1500, 9));
+    std::string out, err;
+    REQUIRE(run_cli({"train", "--data", csv, "--out", model, "--hidden", "16", "--epochs", "30", "--seed", "2"}, out, err) == 0);
+    const std::string model_text = test::slurp(model);
+    CHECK_THAT(model_text, Catch::StartsWith("mlpslam-mlp 2\n"));
+
+    REQUIRE(run_cli({"calibrate", "--model", model, "--data", csv, "--seed", "2", "--out", calibrated, "--report", report,
+                     "--json"},
+                    out, err) == 0);
+    const auto j = nlohmann::json::parse(out);
+    CHECK(nlohmann::json::parse(test::slurp(report)) == j);
+    const double t = j["temperature"].get<double>();
+    CHECK(t > 0.05);
+    CHECK(t < 20.0);
+    CHECK(j["threshold"].get<double>() == 0.5);
+    // 1500 rows, about 750 per class: validation is 10 % of the smaller class twice, test 20 %
+    const auto n_validation = j["validation"]["before"]["count"].get<std::size_t>();
+    CHECK(n_validation > 120);
+    CHECK(n_validation < 160);
+    CHECK(j["validation"]["before"]["dynamic"].get<std::size_t>() * 2 == n_validation);
+    CHECK(j["test"]["after"]["count"].get<std::size_t>() > 2 * n_validation - 4);
+    CHECK(j["validation"]["before"]["temperature"] == 1.0);
+    CHECK(j["validation"]["after"]["nll"].get<double>() <= j["validation"]["before"]["nll"].get<double>() + 1e-12);
+    CHECK(j["validation"]["after"]["bins"].size() == 10);
+    // threshold 0.5: temperature scaling changes no decision
+    CHECK(j["test"]["decisions_after"] == j["test"]["decisions_before"]);
+    CHECK(test::slurp(model) == model_text);  // the input model is left as it was
+
+    const MlpModel m = load_mlp(calibrated);
+    REQUIRE(m.temperature.has_value());
+    CHECK(static_cast<double>(*m.temperature) == t);
+    CHECK_FALSE(m.threshold.has_value());
+    CHECK_THAT(m.trained_on, Catch::Contains("; temperature fitted on the validation part of split seed 2 (" +
+                                             std::to_string(n_validation) + " rows)"));
+    CHECK_THAT(test::slurp(calibrated), Catch::StartsWith("mlpslam-mlp 3\n"));
+    // predict reads it; calibrating it again replaces the temperature and the note
+    REQUIRE(run_cli({"predict", "--model", calibrated, "--data", csv, "--json"}, out, err) == 0);
+    REQUIRE(run_cli({"calibrate", "--model", calibrated, "--data", csv, "--seed", "2", "--out", calibrated, "--threshold",
+                     "0.7"},
+                    out, err) == 0);
+    CHECK_THAT(out, Catch::Contains("temperature") && Catch::Contains("validation") && Catch::Contains("ECE"));
+    const MlpModel again = load_mlp(calibrated);
+    CHECK(again.temperature == m.temperature);  // fitted on the raw logits: the same T
+    CHECK(again.threshold == 0.7f);
+    CHECK(again.trained_on == m.trained_on);
+    // a stricter threshold labels fewer points dynamic
+    REQUIRE(run_cli({"calibrate", "--model", model, "--data", csv, "--seed", "2", "--out", calibrated, "--threshold",
+                     "0.7", "--json"},
+                    out, err) == 0);
+    const auto strict = nlohmann::json::parse(out);
+    const auto dynamic = [](const nlohmann::json& cm) { return cm["tp"].get<int>() + cm["fp"].get<int>(); };
+    CHECK(dynamic(strict["test"]["decisions_after"]) <= dynamic(strict["test"]["decisions_before"]));
+
+    // refused before any work: a threshold outside (0, 1), an output folder that does not exist,
+    // a report on the same path as the model, a model that does not exist
+    const std::string fresh = (dir / "fresh.txt").string();
+    for (const char* bad : {"1", "0", "1.5", "nan"}) {
+        INFO(bad);
+        CHECK(run_cli({"calibrate", "--model", model, "--data", csv, "--out", fresh, "--threshold", bad}, out, err) == 2);
+    }
+    CHECK(run_cli({"calibrate", "--model", model, "--data", csv, "--out", "/nonexistent/c.txt"}, out, err) == 2);
+    CHECK_THAT(err, Catch::Contains("--out"));
+    CHECK(run_cli({"calibrate", "--model", model, "--data", csv, "--out", fresh, "--report", fresh}, out, err) == 2);
+    CHECK(run_cli({"calibrate", "--model", (dir / "missing.txt").string(), "--data", csv, "--out", fresh}, out, err) == 2);
+    CHECK_FALSE(std::filesystem::exists(fresh));
+    std::filesystem::remove_all(dir);
+}
