@@ -104,7 +104,7 @@ void predict(Context& context, const PredictOptions& o) {
 const Register predict_command{"predict", [](CLI::App& app, Context& context) {
     auto o = std::make_shared<PredictOptions>();
     auto* cmd = app.add_subcommand("predict", "Classify a labelled CSV with a trained MLP and report the metrics");
-    cmd->add_option("--model", o->model, "Weights file (mlpslam-mlp 1 or 2)")->required();
+    cmd->add_option("--model", o->model, "Weights file (mlpslam-mlp 1, 2 or 3)")->required();
     cmd->add_option("--data", o->data, "Labelled CSV (with a track column for an mlp+ model)")->required();
     cmd->add_option("--out", o->out, "Per-row predictions CSV to write (row,line,label,predicted,p_dynamic)");
     cmd->add_option("--backend", o->backend, "Inference kernel")
