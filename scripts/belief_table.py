@@ -59,12 +59,15 @@ def main():
     ap.add_argument("--runs", default="docs/data/belief")
     ap.add_argument("--suite", default="docs/data/suite")
     ap.add_argument("--json", help="write the table's numbers here")
+    ap.add_argument("--variants", help="comma-separated: only these variants (default: every one found)")
     a = ap.parse_args()
     if not os.path.isdir(a.runs):
         sys.exit(f"belief_table.py: no runs in {a.runs} (scripts/measure_belief.sh)")
-    names = sorted(os.listdir(a.runs))
+    names = sorted(n for n in os.listdir(a.runs) if os.path.isdir(os.path.join(a.runs, n)))
     variants = sorted({os.path.splitext(f)[0] for n in names for r in os.listdir(os.path.join(a.runs, n))
                        for f in os.listdir(os.path.join(a.runs, n, r)) if f.endswith(".json")})
+    if a.variants:
+        variants = [v for v in a.variants.split(",") if v in variants]
     head = ["street"] + SUITE_MODES + variants + [f"{v} < full" for v in variants]
     head += ["full F1"] + [f"{v} F1" for v in variants] + ["full loss"] + [f"{v} loss" for v in variants]
     print("| " + " | ".join(head) + " |")

@@ -21,7 +21,10 @@ while [[ $# -gt 0 ]]; do
     *) echo "measure_belief.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
-[[ ${#variants[@]} -gt 0 ]] || variants=("belief=--belief")
+# the variants of docs/belief.md's table
+[[ ${#variants[@]} -gt 0 ]] || variants=("belief=--belief" "overrule=--belief --belief-overrule"
+  "belief_points=--belief --belief-object-weight 0" "overrule_points=--belief --belief-overrule --belief-object-weight 0"
+  "belief_t-1=--belief --belief-threshold -1" "belief_d09=--belief --belief-decay 0.9 --belief-cap 6")
 bin=build/release/bin/mlpslam
 data=build/suite/data
 raw=../shared/data/kitti_raw/2011_09_26
