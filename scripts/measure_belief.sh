@@ -22,7 +22,8 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 # the variants of docs/belief.md's table
-[[ ${#variants[@]} -gt 0 ]] || variants=("belief=--belief" "overrule=--belief --belief-overrule"
+# (single_frame: the belief off, the suite's `full` again with this binary)
+[[ ${#variants[@]} -gt 0 ]] || variants=("single_frame=" "belief=--belief" "overrule=--belief --belief-overrule"
   "belief_points=--belief --belief-object-weight 0" "overrule_points=--belief --belief-overrule --belief-object-weight 0"
   "belief_t-1=--belief --belief-threshold -1" "belief_d09=--belief --belief-decay 0.9 --belief-cap 6")
 bin=build/release/bin/mlpslam

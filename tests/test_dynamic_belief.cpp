@@ -124,7 +124,9 @@ TEST_CASE("DynamicBelief: a mover whose single-frame probabilities hover at the 
 }
 
 TEST_CASE("DynamicBelief: a car that pulls away is caught within three frames", "[belief]") {
-    DynamicBelief b(enabled());
+    // overruling, so that the label is the beliefs' alone (by default the classifier's refusal
+    // at p = 0.95 would label it at once)
+    DynamicBelief b(overruling());
     ObjectFrame car(15, 1, 9);
     for (int t = 0; t < 30; ++t) car.with(0.05f).update(b);
     int frames_to_catch = -1;
@@ -132,7 +134,7 @@ TEST_CASE("DynamicBelief: a car that pulls away is caught within three frames", 
         car.with(0.95f).update(b);
         if (car.dynamic() == car.labels.size()) frames_to_catch = t + 1;
     }
-    CHECK(frames_to_catch >= 1);
+    CHECK(frames_to_catch >= 2);  // the first frame's evidence does not outweigh thirty frames standing
     CHECK(frames_to_catch <= 3);
 }
 
@@ -284,4 +286,30 @@ TEST_CASE("FilterPipeline hands the candidates' probabilities, feature tracks an
     CHECK(with_belief.last_report().belief_overruled == 12);
     CHECK(single.last_report().belief_overruled == 0);
     CHECK(with_belief.belief().object_belief(3) < 0.0f);
+    CHECK(with_belief.belief().point_belief(1) < 0.0f);  // the point ids reached the stage
+    CHECK(std::isnan(single.belief().point_belief(1)));   // (the disabled one keeps nothing)
+    // no allocation per frame once warmed up, with the belief on
+    FrameData reused = frame();
+    with_belief.process(reused);
+    mlpslam::test::CountAllocations count;
+    for (int t = 0; t < 5; ++t) with_belief.process(reused);
+    CHECK(count.count() == 0);
+    // point ids must be one per correspondence
+    FrameData bad = frame();
+    const std::vector<std::uint64_t> short_ids(3, 1);
+    bad.point_ids = short_ids;
+    CHECK_THROWS_AS(with_belief.process(bad), InvalidArgument);
+}
+
+TEST_CASE("DynamicBelief measures evidence from the classifier's own decision threshold", "[belief]") {
+    // a model that refuses at p > 0.7: a new point at p = 0.6 is static for the classifier, and
+    // the belief gives a point it has never seen the classifier's label
+    DynamicBelief b(overruling());
+    std::vector<float> p{0.6f, 0.8f};
+    std::vector<std::uint8_t> verdict{0, 1}, labels(2);
+    std::vector<std::uint64_t> ids{1, 2};
+    CandidateEvidence e{p, verdict, ids, {}, false};
+    e.verdict_threshold = 0.7f;
+    CHECK(b.update(e, labels) == 0);
+    CHECK(labels == verdict);
 }

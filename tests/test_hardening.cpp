@@ -423,13 +423,15 @@ TEST_CASE("outputs: temporaries of killed writers are removed, by the signal or 
 }
 
 TEST_CASE("outputs: a device or a pipe is written through, never replaced by a file", "[hardening]") {
-    // `--out /dev/null` once replaced /dev/null with a regular file (the rename of the temporary).
+    // `--out /dev/null` once replaced /dev/null with a regular file (the rename of the temporary);
+    // a FIFO stands in for the device here (a regression must not replace the machine's /dev/null).
     TempDir tmp("atomic_fifo");
     const fs::path fifo = tmp.path / "pipe";
     REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
     const pid_t reader = ::fork();
     REQUIRE(reader >= 0);
     if (reader == 0) {
+        ::alarm(20);  // a writer that never comes (the pipe replaced by a file) fails the test, not hangs it
         std::ifstream in(fifo);
         std::string line;
         std::getline(in, line);
@@ -444,7 +446,5 @@ TEST_CASE("outputs: a device or a pipe is written through, never replaced by a f
     std::vector<std::string> left;
     for (const auto& e : fs::directory_iterator(tmp.path)) left.push_back(e.path().filename().string());
     CHECK(left == std::vector<std::string>{"pipe"});
-
-    write_file_atomically("/dev/null", [](std::ostream& out) { out << "nothing\n"; });
-    CHECK(fs::is_character_file("/dev/null"));
+    CHECK_NOTHROW(check_output_path(fifo));  // only the pipe itself must be writable
 }

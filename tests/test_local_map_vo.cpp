@@ -15,6 +15,7 @@
 #include <mlpslam/vo/run.hpp>
 #include <mlpslam/vo/sequence.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -132,6 +133,35 @@ TEST_CASE("LocalMapVo on a simulated junction: tracks, movers never become map p
     CHECK(map_tracked >= run.frames.size() - 1);
     const TrajectoryEvaluation e = evaluate_trajectory(s.ground_truth, run.poses, TrajectoryEvaluationOptions{});
     CHECK(e.ate_rmse_m < 0.02);
+    fs::remove_all(root);
+}
+
+TEST_CASE("StereoVo hands each correspondence its feature track: one id per point, carried from frame to frame",
+          "[localmap][sim][belief]") {
+    const fs::path root = fs::temp_directory_path() / "mlpslam_test_local_map_vo_tracks";
+    const vo::StereoSequence s = simulated_sequence(root, sim::Scenario::Junction, 1, 6);
+    auto vo = make_vo(s.camera, FilterMode::Oracle);
+    vo::RunOptions options;
+    options.score_labels = false;
+    std::vector<std::vector<std::uint64_t>> ids(s.size());
+    options.on_frame = [&](std::size_t t, const opencv::StereoImages&, const FrameData& frame) {
+        CHECK(frame.point_ids.size() == frame.correspondences.size());
+        ids[t].assign(frame.point_ids.begin(), frame.point_ids.end());
+    };
+    (void)vo::run_sequence(s, vo, options);
+    for (std::size_t t = 1; t < s.size(); ++t) {
+        INFO("frame " << t);
+        REQUIRE(ids[t].size() > 100);
+        std::vector<std::uint64_t> sorted = ids[t];
+        std::sort(sorted.begin(), sorted.end());
+        CHECK(std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end());  // one feature, one id
+        CHECK(sorted.front() != kNoPointId);
+        if (t >= 2) {  // frame t-1's tracked features go on into frame t (46 % of them on this street)
+            std::size_t carried = 0;
+            for (std::uint64_t id : ids[t - 1]) carried += std::binary_search(sorted.begin(), sorted.end(), id);
+            CHECK(carried * 3 > ids[t - 1].size());
+        }
+    }
     fs::remove_all(root);
 }
 

@@ -155,6 +155,9 @@ TEST_CASE("mlpslam run --belief keeps evidence over time, the same bytes every r
     CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--belief", "--belief-decay", "0", "--out", b},
                   out, err) == cli::kExitBadInput);
     CHECK(err.find("decay") != std::string::npos);
+    CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--mode", "boxdrop", "--belief", "--out", b},
+                  out, err) == cli::kExitBadInput);
+    CHECK(err.find("needs a mode with a classifier") != std::string::npos);
 }
 
 TEST_CASE("mlpslam run reads the KITTI odometry layout and refuses box modes without boxes", "[run][cli][real]") {

@@ -27,9 +27,10 @@ struct FrameData {
     /// Ground truth, for diagnosis only (FilterMode::Oracle): entry b is non-zero when the object
     /// of boxes[b] truly moves. Empty when unknown.
     std::span<const std::uint8_t> box_is_moving;
-    /// Identity over time of each correspondence's feature (a feature track or map point id,
-    /// never kNoPointId = 0 for a real one), for a pipeline that keeps evidence per point
-    /// (stages/dynamic_belief.hpp). Empty: none; the evidence is then kept per object only.
+    /// Identity over time of each correspondence's feature (a feature track or map point id;
+    /// kNoPointId = 0 means none, so a host whose ids start at 0, as ORB-SLAM2's mnId, passes
+    /// id + 1), for a pipeline that keeps evidence per point (stages/dynamic_belief.hpp). Empty
+    /// or one per correspondence; empty: the evidence is kept per object only.
     std::span<const std::uint64_t> point_ids;
     /// This call re-runs the frame of the previous process() call (the frontend matched the
     /// same images again): evidence over time replaces that call's instead of adding to it.

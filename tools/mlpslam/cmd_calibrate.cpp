@@ -94,7 +94,7 @@ void calibrate(Context& context, const CalibrateOptions& o) {
     check_output(o.out, "--out");
     if (!o.report.empty()) {
         check_output(o.report, "--report");
-        if (std::filesystem::absolute(o.out) == std::filesystem::absolute(o.report))
+        if (std::filesystem::weakly_canonical(o.out) == std::filesystem::weakly_canonical(o.report))
             throw InvalidArgument("--out and --report name the same file");
     }
     // "before" is the model as given (T = 1 unless it was calibrated already); the fit reads its
@@ -169,19 +169,13 @@ void calibrate(Context& context, const CalibrateOptions& o) {
                    {"decisions_before", to_json(part->decisions_before)},
                    {"decisions_after", to_json(part->decisions_after)}};
 
-    // the model and the report: both or neither
+    // the report first, then the model, each atomically: a failed write leaves the file that was
+    // there (--out may be --model itself), and nothing the user had is ever removed
+    if (!o.report.empty())
+        write_file_atomically(o.report, [&](std::ostream& out) { out << json_text(j, 1) << '\n'; });
     std::ostringstream model_text;
     write_mlp(model_text, calibrated_model);
     write_file_atomically(o.out, [&](std::ostream& out) { out << model_text.str(); });
-    if (!o.report.empty()) {
-        try {
-            write_file_atomically(o.report, [&](std::ostream& out) { out << json_text(j, 1) << '\n'; });
-        } catch (...) {
-            std::error_code ec;
-            std::filesystem::remove(o.out, ec);
-            throw;
-        }
-    }
 
     if (o.json) {
         print_json(context, j);

@@ -137,6 +137,11 @@ inline void check_output_path(const std::filesystem::path& path) {
     if (!fs::is_directory(parent, ec)) throw DataError(path.string(), 0, "folder does not exist: " + parent.string());
     if (fs::is_directory(path, ec)) throw DataError(path.string(), 0, "is a folder, expected a file to write");
 #if MLPSLAM_POSIX_FILES
+    // a device or a pipe is written straight through (write_file_atomically): only it must be writable
+    if (const fs::file_status st = fs::status(path, ec); !ec && fs::exists(st) && !fs::is_regular_file(st)) {
+        if (::access(path.c_str(), W_OK) != 0) throw DataError(path.string(), 0, "is not writable");
+        return;
+    }
     if (::access(parent.c_str(), W_OK | X_OK) != 0)
         throw DataError(path.string(), 0, "folder is not writable: " + parent.string());
     if (fs::exists(path, ec) && ::access(path.c_str(), W_OK) != 0 && ::geteuid() != 0)

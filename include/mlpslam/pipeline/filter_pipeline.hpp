@@ -1,5 +1,6 @@
 #pragma once
 /// @file pipeline/filter_pipeline.hpp
+/// Over 300 lines: the one stage order of every mode, with the hand-over between its stages.
 /// FilterPipeline: the one place the stage order of MLP-SLAM lives. Per frame it runs
 ///   DepthFilter -> coarse pose (Outside + Background) -> ErrorFeatureGenerator with the coarse
 ///   pose -> classifier on the Candidates -> evidence over time (an EvidenceStage, off by
@@ -86,6 +87,9 @@ public:
         use_.assign(n, 0);
         const FilterMode mode = stage_order(config_.mode);
         const bool boxes = uses_boxes(mode) && !frame.boxes.empty();
+        if (!frame.point_ids.empty() && frame.point_ids.size() != n)
+            throw InvalidArgument("FilterPipeline: " + std::to_string(frame.point_ids.size()) + " point ids for " +
+                                  std::to_string(n) + " correspondences (give one per correspondence, or none)");
         if (mode == FilterMode::Oracle && frame.box_is_moving.size() != frame.boxes.size())
             throw InvalidArgument("FilterPipeline: oracle mode needs a ground-truth moving flag for each of the " +
                                   std::to_string(frame.boxes.size()) + " boxes, got " +
@@ -276,8 +280,10 @@ private:
                 track_id_[k] = b >= 0 && static_cast<std::size_t>(b) < frame.boxes.size() ? frame.boxes[static_cast<std::size_t>(b)].track_id : -1;
             }
             belief_labels_.resize(m);
-            report_.belief_overruled = belief_.update(
-                CandidateEvidence{p_dynamic_, verdict_, point_id_, track_id_, frame.repeat_of_last_frame}, belief_labels_);
+            CandidateEvidence evidence{p_dynamic_, verdict_, point_id_, track_id_, frame.repeat_of_last_frame};
+            if constexpr (requires { classifier_.model().decision_threshold(); })
+                evidence.verdict_threshold = classifier_.model().decision_threshold();
+            report_.belief_overruled = belief_.update(evidence, belief_labels_);
             labels = belief_labels_;
         }
         report_.timings.classifier_ms = ms_since(tc);

@@ -6,7 +6,8 @@
 /// object track, accumulated from the classifier's probabilities with a decay and a cap, and
 /// labels each candidate from its own belief and its object's:
 ///
-///     l      = logit(p_dynamic), p clamped to [floor, 1 - floor]   (the frame's evidence)
+///     l      = logit(p_dynamic) - logit(t), p clamped to [floor, 1 - floor]   (the frame's evidence;
+///              t the classifier's decision threshold, 0.5 unless its model stores one)
 ///     L_obj <- clamp(decay^dt * L_obj + mean of l over the object's candidates, +-cap)
 ///     L_pt  <- clamp(decay^dt * L_pt + l, +-cap)
 ///     dynamic  when  L_pt + object_weight * L_obj > threshold,
@@ -50,6 +51,9 @@ struct CandidateEvidence {
     /// The call re-runs the frame of the previous call (the frontend matched it again): its
     /// evidence replaces the previous call's instead of adding to it.
     bool repeat_of_last_frame = false;
+    /// The probability at which the classifier's verdicts flip (its decision threshold, in
+    /// (0, 1)): evidence is measured from it, so a point seen once gets the classifier's label.
+    float verdict_threshold = 0.5f;
 };
 
 /// A stage that turns the classifier's single-frame verdicts into the pipeline's labels
@@ -70,7 +74,8 @@ struct DynamicBeliefConfig {
     float threshold = 0.0f;             ///< dynamic above this combined log-odds (0: p = 0.5)
     float probability_floor = 0.02f;    ///< p clamped to [floor, 1 - floor] before the logit, in (0, 0.5)
     float label_evidence = 2.0f;        ///< log-odds of one verdict of a classifier without probabilities (> 0)
-    std::uint32_t forget_frames = 10;   ///< an identity unseen for longer starts anew (>= 1, <= 1000)
+    /// An identity last seen `forget_frames` or more frames ago starts anew (in [1, 1000]).
+    std::uint32_t forget_frames = 10;
     /// A candidate the classifier refuses in this frame stays refused whatever the beliefs say:
     /// the beliefs only add refusals. (A static object's point whose errors disagree with the
     /// coarse pose in one frame is an outlier of that frame, whatever the object does.) Chosen
@@ -88,7 +93,8 @@ struct DynamicBeliefConfig {
         if (!std::isfinite(threshold)) throw bad("threshold", threshold, "finite");
         if (!(probability_floor > 0.0f && probability_floor < 0.5f)) throw bad("probability floor", probability_floor, "in (0, 0.5)");
         if (!(label_evidence > 0.0f && std::isfinite(label_evidence))) throw bad("label evidence", label_evidence, "finite and > 0");
-        if (forget_frames < 1 || forget_frames > 1000) throw bad("forget frames", forget_frames, "in [1, 1000]");
+        if (forget_frames < 1 || forget_frames > 1000)
+            throw InvalidArgument("belief forget frames " + std::to_string(forget_frames) + " is not in [1, 1000]");
     }
 };
 
@@ -124,8 +130,11 @@ public:
         const bool has_tracks = in.track_id.size() >= n;
 
         // The frame's evidence per candidate, and per object its mean.
+        const float t = in.verdict_threshold > 0.0f && in.verdict_threshold < 1.0f ? in.verdict_threshold : 0.5f;
+        const float offset = std::log(t / (1.0f - t));
         evidence_.resize(n);
-        for (std::size_t k = 0; k < n; ++k) evidence_[k] = has_p ? log_odds(in.p_dynamic[k]) : verdict_evidence(in.verdict[k]);
+        for (std::size_t k = 0; k < n; ++k)
+            evidence_[k] = has_p ? log_odds(in.p_dynamic[k]) - offset : verdict_evidence(in.verdict[k]);
         frame_objects_.clear();
         if (has_tracks)
             for (std::size_t k = 0; k < n; ++k)
@@ -157,7 +166,8 @@ public:
             changed += label != labels[k];
             labels[k] = label;
         }
-        std::sort(frame_points_.begin(), frame_points_.end(), by_id);
+        // an id given twice in one frame (a host's duplicate) keeps its lowest belief, whatever the order
+        std::sort(frame_points_.begin(), frame_points_.end(), by_id_then_value);
         frame_points_.erase(std::unique(frame_points_.begin(), frame_points_.end(), same_id), frame_points_.end());
 
         merge(points_, frame_points_, next_points_);
@@ -191,7 +201,9 @@ private:
         std::uint32_t frame = 0;  ///< frame of the last evidence
         bool known = false;       ///< scratch: the object had a belief before this frame
     };
-    static bool by_id(const Entry& a, const Entry& b) noexcept { return a.id < b.id; }
+    static bool by_id_then_value(const Entry& a, const Entry& b) noexcept {
+        return a.id != b.id ? a.id < b.id : a.log_odds < b.log_odds;
+    }
     static bool same_id(const Entry& a, const Entry& b) noexcept { return a.id == b.id; }
 
     [[nodiscard]] float log_odds(float p) const noexcept {
@@ -215,8 +227,7 @@ private:
     // Sorts `entries` by id and replaces each id's run by one entry holding the run's mean.
     static void pool_by_id(std::vector<Entry>& entries) {
         // by id, then by value: the sums run in one defined order (std::sort allocates nothing)
-        std::sort(entries.begin(), entries.end(),
-                  [](const Entry& a, const Entry& b) { return a.id != b.id ? a.id < b.id : a.log_odds < b.log_odds; });
+        std::sort(entries.begin(), entries.end(), by_id_then_value);
         std::size_t out = 0;
         for (std::size_t i = 0; i < entries.size();) {
             std::size_t j = i;

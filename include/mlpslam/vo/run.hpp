@@ -1,5 +1,6 @@
 #pragma once
 /// @file vo/run.hpp
+/// Over 300 lines: a run's per-frame record, its summaries and the one loop that fills them.
 /// Runs a visual odometry (vo::StereoVo, vo::LocalMapVo, or anything with the same track()) over a
 /// StereoSequence: every frame's stage timings and counts, the failed frames with their reason,
 /// the trajectory, and, for a raw drive with tracklets, the live labels scored against the

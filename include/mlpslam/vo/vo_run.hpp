@@ -80,8 +80,8 @@ struct VoRunConfig {
     DynamicBeliefConfig belief;
 
     /// @throws InvalidArgument for a rule mode without a CSV to fit on, an MLP mode without a
-    /// model, features out of [100, 100000], a negative or non-finite depth, or a bad detector
-    /// configuration.
+    /// model, features out of [100, 100000], a negative or non-finite depth, a bad detector or
+    /// belief configuration, or the belief in a mode without a classifier.
     void validate() const {
         detector.validate();
         const std::string name(to_string(mode));
@@ -95,6 +95,9 @@ struct VoRunConfig {
             throw InvalidArgument("max depth " + std::to_string(max_depth_m) + " m is not finite and >= 0");
         if (threads != 1 && threads != 2) throw InvalidArgument("threads " + std::to_string(threads) + " is not 1 or 2");
         belief.validate();
+        if (belief.enabled && !uses_classifier(mode))
+            throw InvalidArgument("evidence over time (--belief) needs a mode with a classifier, and '" + name +
+                                  "' has none");
     }
 };
 
