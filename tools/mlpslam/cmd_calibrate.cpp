@@ -9,6 +9,7 @@
 // shipped default included, without training it again.
 
 #include "mlpslam/cli.hpp"
+#include "mlpslam/training_split.hpp"
 
 #include <mlpslam/classify/metrics.hpp>
 #include <mlpslam/eval/data.hpp>
@@ -108,28 +109,17 @@ void calibrate(Context& context, const CalibrateOptions& o) {
     }
 
     // the split of `mlpslam train`: each --data a source split on its own, the same filters and seed
-    std::vector<std::unique_ptr<eval::EvalData>> sources;
+    const std::vector<std::unique_ptr<eval::EvalData>> sources = load_training_sources(o.data);
     std::vector<const eval::EvalData*> fit_sources;
-    for (const auto& list : o.data) {
-        std::vector<std::filesystem::path> files;
-        std::stringstream ss(list);
-        for (std::string f; std::getline(ss, f, ',');) {
-            if (f.empty()) throw InvalidArgument("--data: empty file name in '" + list + "'");
-            files.emplace_back(f);
-        }
-        if (files.empty()) throw InvalidArgument("--data names no file");
-        sources.push_back(std::make_unique<eval::EvalData>(eval::EvalData::load_pool(files)));
+    for (const auto& source : sources) {
         try {
-            uncalibrated->inputs().require(sources.back()->points);
+            uncalibrated->inputs().require(source->points);
         } catch (const InvalidArgument& e) {
-            throw DataError(sources.back()->data.source, 0, e.what());
+            throw DataError(source->data.source, 0, e.what());
         }
-        fit_sources.push_back(sources.back().get());
+        fit_sources.push_back(source.get());
     }
-    eval::ProtocolConfig protocol_config;
-    protocol_config.filter.drop_ambiguous = o.drop_ambiguous;
-    protocol_config.filter.min_motion_px = o.min_motion_px;
-    protocol_config.first_seed = o.seed;
+    const eval::ProtocolConfig protocol_config = training_split(o.drop_ambiguous, o.min_motion_px, o.seed);
     const eval::EvalProtocol protocol(fit_sources, nullptr, eval::TestPart::HeldOut, protocol_config);
     const eval::EvalParts parts = protocol.parts(0);
 

@@ -7,6 +7,7 @@
 // and its weights file names them (the CSV needs the `track` column).
 
 #include "mlpslam/cli.hpp"
+#include "mlpslam/training_split.hpp"
 
 #include <mlpslam/classify/inputs.hpp>
 #include <mlpslam/classify/metrics.hpp>
@@ -81,27 +82,16 @@ void train(Context& context, const TrainOptions& o) {
 
     // each --data a source split on its own (comma-separated files pooled into one); training
     // and validation are the sources' parts one after the other, the test parts stay held out
-    std::vector<std::unique_ptr<eval::EvalData>> sources;
+    const std::vector<std::unique_ptr<eval::EvalData>> sources = load_training_sources(o.data);
     std::vector<const eval::EvalData*> fit_sources;
     std::size_t rows = 0;
-    for (const auto& list : o.data) {
-        std::vector<std::filesystem::path> files;
-        std::stringstream ss(list);
-        for (std::string f; std::getline(ss, f, ',');) {
-            if (f.empty()) throw InvalidArgument("--data: empty file name in '" + list + "'");
-            files.emplace_back(f);
-        }
-        if (files.empty()) throw InvalidArgument("--data names no file");
-        sources.push_back(std::make_unique<eval::EvalData>(eval::EvalData::load_pool(files)));
-        if (!fit.context.empty() && !sources.back()->has_box_context())
-            throw DataError(sources.back()->data.source, 0, "no column named 'track': --context-features needs each row's box");
-        fit_sources.push_back(sources.back().get());
-        rows += sources.back()->data.size();
+    for (const auto& source : sources) {
+        if (!fit.context.empty() && !source->has_box_context())
+            throw DataError(source->data.source, 0, "no column named 'track': --context-features needs each row's box");
+        fit_sources.push_back(source.get());
+        rows += source->data.size();
     }
-    eval::ProtocolConfig protocol_config;
-    protocol_config.filter.drop_ambiguous = o.drop_ambiguous;
-    protocol_config.filter.min_motion_px = o.min_motion_px;
-    protocol_config.first_seed = o.seed;
+    const eval::ProtocolConfig protocol_config = training_split(o.drop_ambiguous, o.min_motion_px, o.seed);
     const eval::EvalProtocol protocol(fit_sources, nullptr, eval::TestPart::HeldOut, protocol_config);
     const eval::EvalParts parts = protocol.parts(0);
     const auto& filter = protocol_config.filter;
