@@ -1,16 +1,38 @@
 #pragma once
 // Helpers shared by the MLP tests: random models and random feature batches from mlpslam::Rng.
 
+#include <mlpslam/error.hpp>
 #include <mlpslam/features.hpp>
+#include <mlpslam/mlp/io.hpp>
 #include <mlpslam/mlp/model.hpp>
 #include <mlpslam/random.hpp>
 
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <sstream>
+#include <string>
 #include <vector>
 
 namespace mlpslam::test {
+
+/// The weights file text write_mlp writes for `m`.
+inline std::string weights_text(const MlpModel& m) {
+    std::ostringstream s;
+    write_mlp(s, m);
+    return s.str();
+}
+
+/// The DataError message parse_mlp gives for `text` (read as "model.txt"), or "no error".
+inline std::string weights_parse_error(const std::string& text) {
+    std::istringstream in(text);
+    try {
+        (void)parse_mlp(in, "model.txt");
+    } catch (const DataError& e) {
+        return e.what();
+    }
+    return "no error";
+}
 
 /// A model of the given widths with He-scaled normal weights, small biases and a normaliser that
 /// log1p-scales every other feature.

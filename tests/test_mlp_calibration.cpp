@@ -43,22 +43,6 @@ SyntheticSet synthetic_set(std::size_t n, double t0, std::uint64_t seed) {
     return s;
 }
 
-std::string to_text(const MlpModel& m) {
-    std::ostringstream s;
-    write_mlp(s, m);
-    return s.str();
-}
-
-std::string parse_error(const std::string& text) {
-    std::istringstream in(text);
-    try {
-        (void)parse_mlp(in, "model.txt");
-    } catch (const DataError& e) {
-        return e.what();
-    }
-    return "no error";
-}
-
 // `text` with `with` put in front of line `line` (1-based).
 std::string insert_line(const std::string& text, std::size_t line, const std::string& with) {
     std::istringstream in(text);
@@ -167,28 +151,28 @@ TEST_CASE("MLP weights file: an operating point is version 3, without one versio
         const MlpModel m = load_mlp(path);
         CHECK_FALSE(m.temperature.has_value());
         CHECK_FALSE(m.threshold.has_value());
-        CHECK(to_text(m) == bytes);
+        CHECK(test::weights_text(m) == bytes);
     }
     const MlpModel plain = test::random_mlp({3, 4, 2}, 5);
-    CHECK_THAT(to_text(plain), Catch::StartsWith("mlpslam-mlp 2\n"));
+    CHECK_THAT(test::weights_text(plain), Catch::StartsWith("mlpslam-mlp 2\n"));
     MlpModel m = plain;
     m.temperature = 1.3719876f;
     m.threshold = 0.62f;
-    const std::string text = to_text(m);
+    const std::string text = test::weights_text(m);
     CHECK_THAT(text, Catch::StartsWith("mlpslam-mlp 3\n") && Catch::EndsWith("temperature 1.3719876\nthreshold 0.62\nend\n"));
     std::istringstream in(text);
     const MlpModel back = parse_mlp(in, "mem");
     CHECK(back.temperature == m.temperature);
     CHECK(back.threshold == m.threshold);
-    CHECK(to_text(back) == text);
+    CHECK(test::weights_text(back) == text);
     // each line is optional, in either order; T = 1 stored is kept as stored
     MlpModel t_only = plain;
     t_only.temperature = 1.0f;
-    std::istringstream t_in(to_text(t_only));
+    std::istringstream t_in(test::weights_text(t_only));
     const MlpModel t_back = parse_mlp(t_in, "mem");
     CHECK(t_back.temperature == 1.0f);
     CHECK_FALSE(t_back.threshold.has_value());
-    std::string swapped = to_text(plain);
+    std::string swapped = test::weights_text(plain);
     swapped.replace(0, 13, "mlpslam-mlp 3");
     swapped = insert_line(swapped, line_count(swapped), "threshold 0.3\ntemperature 2");
     std::istringstream s_in(swapped);
@@ -199,38 +183,38 @@ TEST_CASE("MLP weights file: an operating point is version 3, without one versio
     const auto dir = std::filesystem::temp_directory_path() / "mlpslam_test_mlp_calibration_io";
     std::filesystem::create_directories(dir);
     save_mlp(dir / "m.txt", m);
-    CHECK(to_text(load_mlp(dir / "m.txt")) == text);
+    CHECK(test::weights_text(load_mlp(dir / "m.txt")) == text);
     std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("MLP weights file refuses a bad operating point, naming the line", "[mlp][io][calibration]") {
-    std::string v3 = to_text(test::random_mlp({3, 4, 2}, 5));
+    std::string v3 = test::weights_text(test::random_mlp({3, 4, 2}, 5));
     v3.replace(0, 13, "mlpslam-mlp 3");
     const std::size_t end_line = line_count(v3);  // the line of 'end'
     const std::string at = "model.txt:" + std::to_string(end_line);
-    CHECK(parse_error(v3) == "no error");
+    CHECK(test::weights_parse_error(v3) == "no error");
     for (const char* bad : {"temperature 0", "temperature -1", "temperature nan", "temperature inf", "temperature 1e4",
                             "temperature 0.0001", "temperature", "temperature 1 2"}) {
         INFO(bad);
-        CHECK_THAT(parse_error(insert_line(v3, end_line, bad)), Catch::Contains(at) && Catch::Contains("temperature"));
+        CHECK_THAT(test::weights_parse_error(insert_line(v3, end_line, bad)), Catch::Contains(at) && Catch::Contains("temperature"));
     }
     for (const char* bad : {"threshold 0", "threshold 1", "threshold 1.5", "threshold -0.2", "threshold nan"}) {
         INFO(bad);
-        CHECK_THAT(parse_error(insert_line(v3, end_line, bad)), Catch::Contains(at));
+        CHECK_THAT(test::weights_parse_error(insert_line(v3, end_line, bad)), Catch::Contains(at));
     }
-    CHECK_THAT(parse_error(insert_line(v3, end_line, "temperature 2\ntemperature 3")),
+    CHECK_THAT(test::weights_parse_error(insert_line(v3, end_line, "temperature 2\ntemperature 3")),
                Catch::Contains("model.txt:" + std::to_string(end_line + 1)) && Catch::Contains("twice"));
-    CHECK_THAT(parse_error(insert_line(v3, end_line, "threshold 0.5\nthreshold 0.5")), Catch::Contains("twice"));
+    CHECK_THAT(test::weights_parse_error(insert_line(v3, end_line, "threshold 0.5\nthreshold 0.5")), Catch::Contains("twice"));
     // in a version-2 file the lines are refused (an older reader would refuse the file by its version)
-    const std::string v2 = to_text(test::random_mlp({3, 4, 2}, 5));
-    CHECK_THAT(parse_error(insert_line(v2, end_line, "temperature 2")),
+    const std::string v2 = test::weights_text(test::random_mlp({3, 4, 2}, 5));
+    CHECK_THAT(test::weights_parse_error(insert_line(v2, end_line, "temperature 2")),
                Catch::Contains(at) && Catch::Contains("version-3"));
-    CHECK_THAT(parse_error("mlpslam-mlp 4\n"), Catch::Contains("model.txt:1") && Catch::Contains("versions 1, 2 and 3"));
+    CHECK_THAT(test::weights_parse_error("mlpslam-mlp 4\n"), Catch::Contains("model.txt:1") && Catch::Contains("versions 1, 2 and 3"));
     // the model's own check
     MlpModel m = test::random_mlp({3, 4, 2}, 5);
     m.temperature = std::numeric_limits<float>::quiet_NaN();
     CHECK_THROWS_AS(m.validate(), InvalidArgument);
-    CHECK_THROWS_AS(to_text(m), InvalidArgument);
+    CHECK_THROWS_AS(test::weights_text(m), InvalidArgument);
     m.temperature = 2.0f;
     m.threshold = 0.0f;
     CHECK_THROWS_WITH(m.validate(), Catch::Contains("threshold"));

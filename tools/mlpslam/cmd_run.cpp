@@ -105,12 +105,10 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
         const vo::FrameSpread sigma = run.translation_sigma();
         j["translation_sigma_m"] = {{"frames", sigma.frames}, {"median", sigma.median}, {"p90", sigma.p90}, {"max", sigma.max}};
         j["translation_unobservable_frames"] = run.translation_unobservable_frames();
-        std::size_t overruled = 0;
-        for (const auto& f : run.frames) overruled += f.belief_overruled;
         j["belief"] = {{"enabled", o.belief.enabled}, {"decay", o.belief.decay}, {"cap", o.belief.cap},
                        {"threshold", o.belief.threshold}, {"object_weight", o.belief.object_weight},
                        {"forget_frames", o.belief.forget_frames}, {"keep_frame_refusals", o.belief.keep_frame_refusals},
-                       {"overruled", overruled}};
+                       {"overruled", run.belief_overruled()}};
         if (run.local_map) {
             const auto ba = run.local_ba_per_keyframe();
             const auto& last = run.frames.back();

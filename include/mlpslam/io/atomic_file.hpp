@@ -104,6 +104,15 @@ inline void remove_stale_temporaries(const std::filesystem::path& path) noexcept
 #endif
 }
 
+/// Whether `path` exists and is not a regular file or a folder (a device, a FIFO, a socket):
+/// outputs are written straight into it, never renamed over it.
+[[nodiscard]] inline bool is_device_or_pipe(const std::filesystem::path& path) noexcept {
+    std::error_code ec;
+    const std::filesystem::file_status st = std::filesystem::status(path, ec);
+    return !ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st) &&
+           !std::filesystem::is_directory(st);
+}
+
 }  // namespace detail
 
 /// Makes SIGINT, SIGTERM and SIGHUP remove the temporaries of unfinished write_file_atomically
@@ -138,7 +147,7 @@ inline void check_output_path(const std::filesystem::path& path) {
     if (fs::is_directory(path, ec)) throw DataError(path.string(), 0, "is a folder, expected a file to write");
 #if MLPSLAM_POSIX_FILES
     // a device or a pipe is written straight through (write_file_atomically): only it must be writable
-    if (const fs::file_status st = fs::status(path, ec); !ec && fs::exists(st) && !fs::is_regular_file(st)) {
+    if (detail::is_device_or_pipe(path)) {
         if (::access(path.c_str(), W_OK) != 0) throw DataError(path.string(), 0, "is not writable");
         return;
     }
@@ -160,8 +169,8 @@ void write_file_atomically(const std::filesystem::path& path, WriteFn&& write) {
     const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
     std::error_code ec;
     if (!fs::is_directory(parent, ec)) throw DataError(path.string(), 0, "folder does not exist: " + parent.string());
-    if (const fs::file_status st = fs::status(path, ec); !ec && fs::exists(st) && !fs::is_regular_file(st)) {
-        if (fs::is_directory(st)) throw DataError(path.string(), 0, "is a folder, expected a file to write");
+    if (fs::is_directory(path, ec)) throw DataError(path.string(), 0, "is a folder, expected a file to write");
+    if (detail::is_device_or_pipe(path)) {
         std::ofstream out(path, std::ios::binary);
         if (!out) throw DataError(path.string(), 0, "cannot open for writing");
         std::forward<WriteFn>(write)(static_cast<std::ostream&>(out));

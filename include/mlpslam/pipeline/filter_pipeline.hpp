@@ -256,18 +256,16 @@ private:
         report_.timings.box_context_ms = ms_since(t);
         const auto tc = Clock::now();
         const bool belief = belief_active();
-        p_dynamic_.clear();
+        // the evidence stage reads probabilities where the classifier gives them (the MLP)
+        constexpr bool kGivesProbabilities = requires(std::span<std::uint8_t> l, std::span<float> p) {
+            classifier_.classify_and_score(batch_, l, p);
+        };
+        p_dynamic_.resize(belief && kGivesProbabilities ? m : 0);
         if (m > 0) {
-            if constexpr (requires { classifier_.classify_and_score(batch_, std::span<std::uint8_t>(verdict_), std::span<float>(p_dynamic_)); }) {
-                if (belief) {
-                    p_dynamic_.resize(m);
-                    classifier_.classify_and_score(batch_, verdict_, p_dynamic_);
-                } else {
-                    classifier_.classify(batch_, verdict_);
-                }
-            } else {
+            if constexpr (kGivesProbabilities)
+                classifier_.classify_and_score(batch_, verdict_, p_dynamic_);  // an empty score span: labels only
+            else
                 classifier_.classify(batch_, verdict_);
-            }
         }
         std::span<const std::uint8_t> labels = verdict_;
         if (belief) {
@@ -275,7 +273,7 @@ private:
             track_id_.resize(m);
             for (std::size_t k = 0; k < m; ++k) {
                 const std::size_t i = batch_.source_index[k];
-                point_id_[k] = i < frame.point_ids.size() ? frame.point_ids[i] : kNoPointId;
+                point_id_[k] = frame.point_ids.empty() ? kNoPointId : frame.point_ids[i];  // one per point (process checks)
                 const int b = frame.box_of_point[i];
                 track_id_[k] = b >= 0 && static_cast<std::size_t>(b) < frame.boxes.size() ? frame.boxes[static_cast<std::size_t>(b)].track_id : -1;
             }

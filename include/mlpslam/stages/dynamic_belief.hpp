@@ -113,8 +113,8 @@ public:
     [[nodiscard]] const DynamicBeliefConfig& config() const noexcept { return config_; }
 
     /// Labels the frame's candidates (see EvidenceStage). Disabled: copies the verdicts.
-    /// Inconsistent span sizes are a programming error of the caller: the stage then uses only
-    /// what every span covers and labels the rest by their verdicts.
+    /// Labels min(verdict, labels) candidates; a probability, id or track span shorter than
+    /// that is not read (as if empty).
     std::size_t update(const CandidateEvidence& in, std::span<std::uint8_t> labels) {
         const std::size_t n = std::min(in.verdict.size(), labels.size());
         std::copy_n(in.verdict.begin(), n, labels.begin());

@@ -152,6 +152,13 @@ struct SequenceRun {
         return {median_in_place(std::span<double>(v)), quantile_in_place(std::span<double>(v), 0.9)};
     }
 
+    /// Candidates whose label evidence over time changed, over the run (RunFrame::belief_overruled).
+    [[nodiscard]] std::size_t belief_overruled() const noexcept {
+        std::size_t n = 0;
+        for (const RunFrame& f : frames) n += f.belief_overruled;
+        return n;
+    }
+
     /// Local BAs written back, and of them those a new keyframe cut short.
     [[nodiscard]] std::size_t local_ba_count() const noexcept {
         return static_cast<std::size_t>(std::count_if(frames.begin(), frames.end(), [](const RunFrame& f) { return f.ba_finished; }));
