@@ -160,6 +160,36 @@ TEST_CASE("mlpslam run --belief keeps evidence over time, the same bytes every r
     CHECK(err.find("needs a mode with a classifier") != std::string::npos);
 }
 
+TEST_CASE("mlpslam run --far-stereo: the drive's far disparities read short, so auto stays mono", "[run][cli][real][far_stereo]") {
+    require_drive();
+    const auto dir = scratch("mlpslam_test_run_far_stereo");
+    std::string out, err;
+    auto run = [&](const std::string& setting, const std::string& traj) {
+        REQUIRE(run_cli({"run", "--threads", "1", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--mode", "none",
+                         "--frames", "30", "--far-stereo", setting, "--json", "--out", traj},
+                        out, err) == 0);
+        return nlohmann::json::parse(out)["local_map"]["far_stereo"];
+    };
+    const auto a = (dir / "auto.txt").string(), m = (dir / "mono.txt").string(), s = (dir / "stereo.txt").string();
+    const auto checked = run("auto", a);
+    INFO(checked.dump());
+    CHECK(checked["setting"] == "auto");
+    CHECK(checked["measurements"].get<int>() >= 5);
+    // beyond 35 baselines this drive's disparities read 0.25-0.45 px short of the map's own depths
+    CHECK(checked["median_bias_px"].get<double>() < -0.2);
+    CHECK(checked["median_relative_depth_error"].get<double>() > 0.01);
+    CHECK(checked["frames_trusted"] == 0);
+    CHECK(checked["first_trusted_frame"].is_null());
+    const auto mono = run("mono", m);
+    CHECK(mono["measurements"] == 0);  // no check
+    CHECK(slurp(a) == slurp(m));       // never trusted: the mono run, byte for byte
+    run("stereo", s);
+    CHECK(slurp(s) != slurp(m));
+    CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--far-stereo", "sometimes", "--out", s},
+                  out, err) == cli::kExitBadInput);
+    CHECK(err.find("--far-stereo 'sometimes'") != std::string::npos);
+}
+
 TEST_CASE("mlpslam run reads the KITTI odometry layout and refuses box modes without boxes", "[run][cli][real]") {
     require_drive();
     const auto root = scratch("mlpslam_test_run_odometry");

@@ -8,6 +8,7 @@
 
 #include <mlpslam/map/bundle.hpp>
 #include <mlpslam/map/bundle_window.hpp>
+#include <mlpslam/map/far_stereo_check.hpp>
 #include <mlpslam/map/keyframe_culling.hpp>
 #include <mlpslam/map/keyframe_policy.hpp>
 #include <mlpslam/map/local_map.hpp>

@@ -53,6 +53,7 @@ struct RunCommandOptions {
     std::string frames_csv;
     bool json = false;
     bool cull_keyframes = false;
+    std::string far_observations = "auto";
     DynamicBeliefConfig belief;  // enabled by --belief
     std::string detector = "ideal";
     DetectorStandInConfig detector_config;  // seed and noise set by the --detector-* flags
@@ -118,6 +119,12 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
                               {"local_ba_runs", run.local_ba_count()},
                               {"local_ba_interrupted", run.local_ba_interrupted()},
                               {"map_failures", nlohmann::json::array()}};
+            const auto far = run.far_stereo();
+            j["local_map"]["far_stereo"] = {
+                {"setting", o.far_observations}, {"measurements", far.measurements}, {"median_bias_px", far.median_bias_px},
+                {"median_relative_depth_error", far.median_relative_depth_error},
+                {"frames_trusted", far.frames_trusted},
+                {"first_trusted_frame", far.frames_trusted > 0 ? nlohmann::json(far.first_trusted_frame) : nlohmann::json(nullptr)}};
             for (const auto& f : run.map_failures)
                 j["local_map"]["map_failures"].push_back({{"frame", f.frame}, {"reason", f.reason}});
         }
@@ -231,6 +238,9 @@ void run_command(Context& context, const RunCommandOptions& o) {
     config.seed = o.seed;
     config.threads = o.threads;
     config.cull_keyframes = o.cull_keyframes;
+    const std::optional<vo::FarObservations> far = vo::parse_far_observations(o.far_observations);
+    if (!far) throw InvalidArgument("unknown --far-stereo '" + o.far_observations + "' (auto, mono, stereo)");
+    config.far_observations = *far;
     config.belief = o.belief;
     config.detector = o.detector_config;
     config.validate();
@@ -309,6 +319,10 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
     cmd->add_option("--frames-csv", o->frames_csv,
                     "CSV of every frame: times per module and latency (ms), map size, local BA written back");
     cmd->add_flag("--cull-keyframes", o->cull_keyframes, "Cull redundant keyframes (ORB-SLAM2's rule; off by default)");
+    cmd->add_option("--far-stereo", o->far_observations,
+                    "Stereo keypoints beyond 35 baselines in the map's pose and BA: auto (mono until the map finds "
+                    "this run's far disparities unbiased), mono, stereo (docs/local_map.md)")
+        ->capture_default_str();
     auto& bc = o->belief;
     cmd->add_flag("--belief", bc.enabled,
                   "Evidence over time: label candidates from their feature track's and object's accumulated "

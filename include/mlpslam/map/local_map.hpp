@@ -43,7 +43,10 @@ struct LocalMapConfig {
     /// motion (examples/far_disparity_check.cpp), and as stereo residuals they made the whole
     /// trajectory 0.7 % too long; on the simulator's streets, whose disparities are unbiased,
     /// mono far points cost about 1 cm of ATE (docs/local_map.md). false: every stereo keypoint
-    /// is a stereo observation (ORB-SLAM2's code).
+    /// is a stereo observation (ORB-SLAM2's code). While it is on, the map's own check of its far
+    /// disparities (map/far_stereo_check.hpp, run by the tracker after each local BA) may find them
+    /// unbiased in this run and make far keypoints stereo observations again
+    /// (LocalMap::set_far_stereo_trusted).
     bool far_observations_mono = true;
     /// Culling: a point found in fewer than this fraction of the frames that saw it is retired.
     double min_found_ratio = 0.25;
@@ -78,11 +81,17 @@ public:
     /// Depth below which a stereo point is close: close_depth_baselines x baseline.
     [[nodiscard]] double close_depth_m() const noexcept { return config_.close_depth_baselines * camera_.baseline_m; }
     /// True when the pose and local BA use `k`'s right-image column: it has a stereo depth, and
-    /// it is close or far_observations_mono is off. The observation weight of culling still
-    /// counts any stereo keypoint as stereo (ORB-SLAM2's nObs).
+    /// it is close, or far_observations_mono is off, or the far disparities were found unbiased in
+    /// this run (far_stereo_trusted). The observation weight of culling still counts any stereo
+    /// keypoint as stereo (ORB-SLAM2's nObs).
     [[nodiscard]] bool is_stereo_observation(const MapKeypoint& k) const noexcept {
-        return k.has_depth() && !(config_.far_observations_mono && k.depth_m > close_depth_m());
+        return k.has_depth() && !(config_.far_observations_mono && !far_stereo_trusted_ && k.depth_m > close_depth_m());
     }
+    /// Far keypoints are stereo observations again although far_observations_mono is on: the
+    /// run's far disparities agree with the depths the map triangulates from several keyframes
+    /// (FarStereoCheck). False at the start of every map.
+    [[nodiscard]] bool far_stereo_trusted() const noexcept { return far_stereo_trusted_; }
+    void set_far_stereo_trusted(bool trusted) noexcept { far_stereo_trusted_ = trusted; }
 
     /// Every keyframe ever added, culled ones too (KeyFrame::bad): index = id.
     [[nodiscard]] std::span<const KeyFrame> keyframes() const noexcept { return keyframes_; }
@@ -258,6 +267,7 @@ private:
     std::size_t last_created_ = 0;
     std::size_t retired_ = 0;
     std::size_t culled_keyframes_ = 0;
+    bool far_stereo_trusted_ = false;
 };
 
 }  // namespace mlpslam

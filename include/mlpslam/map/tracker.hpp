@@ -57,7 +57,7 @@ public:
     /// @throws InvalidArgument for an invalid camera or configuration.
     LocalMapTracker(StereoCamera camera, LocalMapTrackerConfig config = {})
         : config_(config), map_(camera, config.map), window_(config.window), search_(config.search),
-          optimizer_(config.pose), bundle_(config.bundle), culler_(config.culling) {
+          optimizer_(config.pose), bundle_(config.bundle), culler_(config.culling), far_check_(config.far_check) {
         config_.keyframes.validate();
     }
 
@@ -76,6 +76,7 @@ public:
     const MapTrackReport& track(MapFrame& frame, std::span<const std::pair<int, int>> from_previous,
                                 const RigidMotion& predicted, Adjuster& adjuster) {
         report_ = MapTrackReport{};
+        report_.far_stereo = map_.far_stereo_trusted();
         if constexpr (BackgroundBundleAdjuster<Adjuster>)
             if (adjuster.busy() && adjuster.finished()) collect_bundle(adjuster, false);
         const auto t0 = Clock::now();
@@ -123,6 +124,8 @@ public:
     [[nodiscard]] const LocalMap& map() const noexcept { return map_; }
     [[nodiscard]] const LocalMapTrackerConfig& config() const noexcept { return config_; }
     [[nodiscard]] const MapTrackReport& last_report() const noexcept { return report_; }
+    /// The far-disparity check's state (its decision is the map's far_stereo_trusted()).
+    [[nodiscard]] const FarStereoCheck& far_check() const noexcept { return far_check_; }
 
 private:
     using Clock = std::chrono::steady_clock;
@@ -253,6 +256,11 @@ private:
         report_.ba_solve_ms = r.solve_ms;
         if (!r.ok) report_.ba_failure = r.failure;
         report_.ba_outliers = bundle_.apply(map_, problem_, r);
+        if (r.ok && map_.config().far_observations_mono) {
+            report_.far_check = far_check_.measure(map_, bundle_.point_ids());
+            map_.set_far_stereo_trusted(far_check_.trusted());
+            report_.far_stereo = far_check_.trusted();
+        }
     }
 
     // Takes the background BA back (asking it to stop early with `interrupt`) and writes it back.
@@ -302,6 +310,7 @@ private:
     PoseOptimizer optimizer_;
     BundleWindow bundle_;
     KeyFrameCuller culler_;
+    FarStereoCheck far_check_;
     BundleProblem problem_;
     MapTrackReport report_;
     std::vector<MapId> previous_map_points_, voted_;

@@ -5,6 +5,7 @@
 /// @note docs/local_map.md.
 
 #include <mlpslam/map/bundle_window.hpp>
+#include <mlpslam/map/far_stereo_check.hpp>
 #include <mlpslam/map/keyframe_culling.hpp>
 #include <mlpslam/map/keyframe_policy.hpp>
 #include <mlpslam/map/local_map.hpp>
@@ -28,6 +29,9 @@ struct LocalMapTrackerConfig {
     KeyFramePolicy keyframes;
     BundleWindowConfig bundle;
     KeyFrameCullingConfig culling;  ///< redundant keyframes culled after each new one (off by default)
+    /// The per-run check of the far disparities after each local BA (on by default; it only acts
+    /// while map.far_observations_mono is on).
+    FarStereoCheckConfig far_check;
     /// With a background BA (BundleThread): a new keyframe interrupts a BA still running (true,
     /// ORB-SLAM2's behaviour: a live feed cannot wait) or waits for it to finish (false: the map of
     /// inline BA, reached sooner; what an offline run wants).
@@ -71,6 +75,10 @@ struct MapTrackReport {
     std::size_t ba_outliers = 0;    ///< observations it dropped
     std::string ba_failure;         ///< the adjuster's reason when it failed
     double ba_solve_ms = 0;         ///< its solve time (BundleResult::solve_ms), wherever it ran
+    /// ... and what the far-disparity check measured on its window (points = 0: not measured)
+    FarStereoMeasurement far_check;
+    /// Far keypoints are stereo observations after this frame (LocalMap::far_stereo_trusted).
+    bool far_stereo = false;
     double track_ms = 0;            ///< carrying, window, search, pose, retirement, decision
     double mapping_ms = 0;          ///< keyframe insertion and culling
     /// Local BA's time on the tracking thread in this frame: inline, filling, solving and writing

@@ -87,6 +87,13 @@ struct RunFrame {
     bool ba_finished = false;
     double ba_solve_ms = 0;
     bool ba_interrupted = false;
+    /// local-map VO: the far-disparity check on that BA's window (MapTrackReport::far_check): far
+    /// points measured (0: not measured) and their median disparity bias, pixels
+    std::size_t far_check_points = 0;
+    double far_bias_px = std::numeric_limits<double>::quiet_NaN();
+    double far_relative_depth_error = std::numeric_limits<double>::quiet_NaN();  ///< its FarStereoMeasurement::relative_depth_error
+    /// local-map VO: far keypoints were stereo observations after the frame (the check trusted them)
+    bool far_stereo = false;
     std::array<double, kRunModuleCount> ms{};  ///< by RunModule
 };
 
@@ -166,6 +173,35 @@ struct SequenceRun {
     [[nodiscard]] std::size_t local_ba_interrupted() const noexcept {
         return static_cast<std::size_t>(
             std::count_if(frames.begin(), frames.end(), [](const RunFrame& f) { return f.ba_interrupted; }));
+    }
+
+    /// The far-disparity check over the run (local-map VO): how often it measured, the median of
+    /// its measured biases, and when far keypoints were stereo observations.
+    struct FarStereoSummary {
+        std::size_t measurements = 0;     ///< BAs whose window had far points to measure
+        double median_bias_px = std::numeric_limits<double>::quiet_NaN();  ///< over those
+        double median_relative_depth_error = std::numeric_limits<double>::quiet_NaN();  ///< over those
+        std::size_t frames_trusted = 0;   ///< frames after which far keypoints were stereo
+        /// The first such frame; frames.size() when never.
+        std::size_t first_trusted_frame = 0;
+    };
+    [[nodiscard]] FarStereoSummary far_stereo() const {
+        FarStereoSummary s;
+        s.first_trusted_frame = frames.size();
+        std::vector<double> bias, relative;
+        for (const RunFrame& f : frames) {
+            if (f.far_check_points > 0) bias.push_back(f.far_bias_px), relative.push_back(f.far_relative_depth_error);
+            if (!f.far_stereo) continue;
+            if (s.frames_trusted++ == 0) s.first_trusted_frame = f.index;
+        }
+        s.measurements = bias.size();
+        if (!bias.empty()) {
+            std::sort(bias.begin(), bias.end());
+            std::sort(relative.begin(), relative.end());
+            s.median_bias_px = bias[bias.size() / 2];
+            s.median_relative_depth_error = relative[relative.size() / 2];
+        }
+        return s;
     }
 
     /// RunFrame::translation_sigma_m over the frames after the first that solved a pose: how well
@@ -278,6 +314,10 @@ template <class Vo>
             f.ba_finished = r.map.ba_finished;
             f.ba_solve_ms = r.map.ba_solve_ms;
             f.ba_interrupted = r.map.ba_interrupted;
+            f.far_check_points = r.map.far_check.points;
+            f.far_bias_px = r.map.far_check.bias_px;
+            f.far_relative_depth_error = r.map.far_check.relative_depth_error;
+            f.far_stereo = r.map.far_stereo;
             if (r.map_tracked) f.translation_sigma_m = r.map.translation_sigma_m;
             if (t > 0 && !r.map_tracked) run.map_failures.push_back({t, std::string(r.map_failure)});
         }

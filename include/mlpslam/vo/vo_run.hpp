@@ -53,6 +53,29 @@ inline constexpr std::array<std::string_view, 2> kTrackerNames{"map", "frame"};
     return std::nullopt;
 }
 
+/// How the local map treats stereo keypoints beyond its close range (35 baselines).
+enum class FarObservations {
+    /// Mono until the map's own check finds this run's far disparities unbiased, then stereo
+    /// (map/far_stereo_check.hpp; back to mono if they stop agreeing).
+    Checked,
+    Mono,    ///< mono observations all run (LocalMapConfig::far_observations_mono, no check)
+    Stereo,  ///< stereo observations all run (ORB-SLAM2's code)
+};
+
+/// The FarObservations names, in order (the command line's spelling).
+inline constexpr std::array<std::string_view, 3> kFarObservationNames{"auto", "mono", "stereo"};
+
+[[nodiscard]] constexpr std::string_view to_string(FarObservations f) noexcept {
+    return kFarObservationNames[static_cast<std::size_t>(f)];
+}
+
+/// Parses a FarObservations name; nullopt for anything else.
+[[nodiscard]] constexpr std::optional<FarObservations> parse_far_observations(std::string_view s) noexcept {
+    for (std::size_t k = 0; k < kFarObservationNames.size(); ++k)
+        if (kFarObservationNames[k] == s) return static_cast<FarObservations>(k);
+    return std::nullopt;
+}
+
 /// What to run over a sequence.
 struct VoRunConfig {
     /// The filter mode (pipeline/modes.hpp); a rule mode fits its rule on `fit_on`.
@@ -76,6 +99,8 @@ struct VoRunConfig {
     int threads = 1;
     /// The local map culls redundant keyframes (LocalMapTrackerConfig::culling, ORB-SLAM2's rule).
     bool cull_keyframes = false;
+    /// Far stereo keypoints in the local map's pose and BA (docs/local_map.md "Far points").
+    FarObservations far_observations = FarObservations::Checked;
     /// Evidence over time (stages/dynamic_belief.hpp): off by default, the single-frame pipeline.
     DynamicBeliefConfig belief;
 
@@ -179,6 +204,8 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
     // keyframe comes, as ORB-SLAM2; an offline run waits for it and keeps inline BA's map.
     mc.map.interrupt_background_ba = options.rate_hz > 0;
     mc.map.culling.enabled = config.cull_keyframes;
+    mc.map.map.far_observations_mono = config.far_observations != FarObservations::Stereo;
+    mc.map.far_check.enabled = config.far_observations == FarObservations::Checked;
     vo::LocalMapVo vo(sequence.camera, mc, std::move(pipeline), std::move(adjuster));
     return run_sequence(sequence, vo, options);
 }
