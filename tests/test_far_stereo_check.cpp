@@ -1,5 +1,5 @@
 // FarStereoCheck on the synthetic street of map_world.hpp (Eigen only): the far disparities'
-// bias measured against ray-triangulated depths, the votes and the switch with its hysteresis,
+// bias measured against ray-triangulated depths, the evidence over the last windows and the switch with its hysteresis,
 // and the points it must leave out (too few views, too little parallax, a mover).
 
 #include "map_world.hpp"
@@ -45,7 +45,7 @@ struct StreetMap {
 
 TEST_CASE("far-stereo check: measures the far disparities' bias against ray-triangulated depths", "[map][far_stereo]") {
     for (const double bias : {0.0, 0.3, -0.2}) {
-        StreetMap street(bias, 8);
+        StreetMap street(bias, 8, 2);
         FarStereoCheck check;
         const FarStereoMeasurement m = check.measure(street.map, street.point_ids);
         INFO("bias " << bias << " px: " << m.points << " points, measured " << m.bias_px << " px, relative "
@@ -54,32 +54,37 @@ TEST_CASE("far-stereo check: measures the far disparities' bias against ray-tria
         // read short: stereo minus triangulated disparity is -bias (exact views, exact poses)
         CHECK(m.bias_px == Approx(-bias).margin(0.01));
         if (bias > 0) CHECK(m.relative_depth_error > 0.0);  // stereo depths read long
-        CHECK(m.vote == (std::abs(bias) <= check.config().trust_px ? 1 : -1));
+        CHECK(m.counted);
     }
 }
 
-TEST_CASE("far-stereo check: switches after consecutive votes, back again, and not between the tolerances", "[map][far_stereo]") {
-    StreetMap unbiased(0.0, 8), biased(0.3, 8), between(0.22, 8);
+TEST_CASE("far-stereo check: decides on the median of the last windows, and gathers fresh evidence after a switch", "[map][far_stereo]") {
+    StreetMap unbiased(0.0, 8, 2), biased(0.3, 8, 2), edge(0.17, 8, 2), two(0.0, 2);
     FarStereoCheck check;
+    const std::size_t n = check.config().windows;
     CHECK_FALSE(check.trusted());  // mono until the map says otherwise
-    check.measure(unbiased.map, unbiased.point_ids);
-    check.measure(unbiased.map, unbiased.point_ids);
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+        const FarStereoMeasurement m = check.measure(unbiased.map, unbiased.point_ids);
+        CHECK(m.counted);
+        CHECK(std::isnan(m.evidence_px));  // not enough windows yet
+    }
+    // a window with no far point to measure is no evidence
+    CHECK_FALSE(check.measure(two.map, two.point_ids).counted);
     CHECK_FALSE(check.trusted());
-    check.measure(unbiased.map, unbiased.point_ids);
+    CHECK(check.measure(unbiased.map, unbiased.point_ids).evidence_px == Approx(0.0).margin(0.01));
     CHECK(check.trusted());
     CHECK(check.switches() == 1);
-    // a window between trust_px and distrust_px casts no vote and breaks a streak
-    CHECK(check.measure(between.map, between.point_ids).vote == 0);
+    // trusted: biased windows are a median of the last windows since the switch, one outlier is not
+    for (std::size_t i = 0; i + 1 < n; ++i) check.measure(edge.map, edge.point_ids);  // 0.17 px: within distrust_px
     check.measure(biased.map, biased.point_ids);
-    check.measure(biased.map, biased.point_ids);
-    CHECK(check.measure(between.map, between.point_ids).vote == 0);
-    check.measure(biased.map, biased.point_ids);
-    CHECK(check.trusted());  // no three biased windows in a row yet
-    check.measure(biased.map, biased.point_ids);
-    check.measure(biased.map, biased.point_ids);
+    CHECK(check.trusted());
+    for (std::size_t i = 0; i < n; ++i) check.measure(biased.map, biased.point_ids);
     CHECK_FALSE(check.trusted());
     CHECK(check.switches() == 2);
     CHECK(check.last().bias_px == Approx(-0.3).margin(0.01));
+    // mono again: 0.17 px is not close enough to trust (trust_px 0.15)
+    for (std::size_t i = 0; i < 2 * n; ++i) check.measure(edge.map, edge.point_ids);
+    CHECK_FALSE(check.trusted());
 }
 
 TEST_CASE("far-stereo check: leaves out points with too few views, too little parallax, or that moved", "[map][far_stereo]") {
@@ -89,7 +94,7 @@ TEST_CASE("far-stereo check: leaves out points with too few views, too little pa
     CHECK(check.measure(two.map, two.point_ids).points == 0);
     CHECK(std::isnan(check.last().bias_px));
 
-    // Keyframes 0.8 m apart over 4 frames: 2.4 m of baseline; a 3-degree parallax asks more than that
+    // Keyframes 0.8 m apart over 4 frames: 2.4 m of baseline; a 6-degree parallax asks more than that
     // of the far points, so fewer qualify than with 8 keyframes 3 frames apart (16.8 m).
     StreetMap narrow(0.0, 4), wide(0.0, 8, 3);
     const std::size_t n_narrow = FarStereoCheck{}.measure(narrow.map, narrow.point_ids).points;
@@ -98,7 +103,7 @@ TEST_CASE("far-stereo check: leaves out points with too few views, too little pa
     CHECK(n_narrow < n_wide / 2);
 
     // A far point whose observations do not meet in one place (it moved) leaves by its RMS error.
-    StreetMap moved(0.0, 8);
+    StreetMap moved(0.0, 8, 2);
     std::vector<MapId> far_ids;
     for (const MapId id : moved.point_ids)
         if ((moved.map.keyframe(0).camera_from_world * moved.map.point(id).position_world).z() > 25.0 &&
@@ -132,7 +137,8 @@ TEST_CASE("far-stereo check: refuses settings that cannot work", "[map][far_ster
     refused([](FarStereoCheckConfig& c) { c.min_parallax_deg = std::nan(""); });
     refused([](FarStereoCheckConfig& c) { c.trust_px = 0.3; });  // above distrust_px
     refused([](FarStereoCheckConfig& c) { c.distrust_px = std::nan(""); });
-    refused([](FarStereoCheckConfig& c) { c.votes_to_switch = 0; });
+    refused([](FarStereoCheckConfig& c) { c.windows = 0; });
+    refused([](FarStereoCheckConfig& c) { c.windows = FarStereoCheckConfig::kMaxWindows + 1; });
     refused([](FarStereoCheckConfig& c) { c.max_rms_px = -1.0; });
     CHECK_NOTHROW(FarStereoCheck(FarStereoCheckConfig{}));
 }

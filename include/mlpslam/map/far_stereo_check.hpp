@@ -4,10 +4,12 @@
 /// can be trusted as stereo observations. After each local BA it triangulates the window's far
 /// points from their left-image rays alone (the keyframe poses BA adjusted, no stereo column), and
 /// compares the disparity that depth predicts in each keyframe with the stereo matcher's. The median
-/// difference over hundreds of points is the far disparities' bias in this run; when it is within a
-/// tolerance for several keyframes in a row the far keypoints become stereo observations again
-/// (LocalMap::set_far_stereo_trusted), when it leaves a wider one they go back to mono. Eigen only.
-/// @note docs/local_map.md "Far points: mono observations"; the measurement it automates:
+/// difference over hundreds of points is the far disparities' bias in this window; when the median
+/// of the last few windows is within a tolerance the far keypoints become stereo observations again
+/// (LocalMap::set_far_stereo_trusted), when it leaves a wider one they go back to mono. The tracker
+/// runs it after every local BA it writes back; a map without local BA (NoBundleAdjustment) keeps
+/// far keypoints mono. Eigen only.
+/// @note docs/local_map.md "Far points"; the measurement it automates:
 /// examples/far_disparity_check.cpp (there with the ground-truth motion).
 
 #include <mlpslam/error.hpp>
@@ -18,6 +20,7 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -29,38 +32,43 @@ namespace mlpslam {
 
 /// Settings of FarStereoCheck.
 struct FarStereoCheckConfig {
+    static constexpr std::size_t kMaxWindows = 32;
     /// Run the check. Off: LocalMapConfig::far_observations_mono alone decides (far points stay
     /// mono for the whole run). The check only matters while far_observations_mono is on.
     bool enabled = true;
     /// A point is measured when at least this many keyframes see it ...
     std::size_t min_views = 3;
     /// ... the rays of its oldest and newest view meet at this angle or more (a 40 m point needs
-    /// 2.1 m of baseline for 3 degrees: its triangulated disparity is then good to about 0.1 px
-    /// alone, to hundredths in the median of hundreds) ...
-    double min_parallax_deg = 3.0;
+    /// 4.2 m of baseline for 6 degrees). Points of little parallax blur the measured bias: at 3
+    /// degrees the shared drive (start frame 2) reads 0.29 px and the simulated junction (seed 1)
+    /// 0.15, at 6 degrees 0.40 and 0.09 ...
+    double min_parallax_deg = 6.0;
     /// ... and its left-image reprojection error after triangulation is at most this (RMS over its
     /// views, pixels at level 0): points on movers and mismatches leave the measurement.
     double max_rms_px = 1.5;
-    /// A BA measures its far points when at least this many qualify; fewer and it casts no vote.
-    std::size_t min_points = 100;
-    /// A measured BA votes "unbiased" when |median (stereo - triangulated) disparity| is at most
-    /// trust_px, "biased" when it is above distrust_px (between the two it does not vote). Where
-    /// they were set (docs/local_map.md): on the shared drive, whose far stereo makes the whole run
-    /// 0.7 % long (ATE 0.22 m against 0.08 mono), every window after the first reads 0.25-0.37 px;
-    /// on the simulator's ten streets, where far stereo lowers the median ATE, 0.00-0.15 px.
-    double trust_px = 0.2;
-    double distrust_px = 0.25;
-    /// Consecutive votes of one kind that switch the decision.
-    std::size_t votes_to_switch = 3;
+    /// A BA window counts when at least this many of its far points qualify.
+    std::size_t min_points = 50;
+    /// The evidence: the median bias of the last `windows` counted windows since the decision last
+    /// changed (one window alone is noisy: on the shared drive single windows read 0.15-0.46 px).
+    std::size_t windows = 6;
+    /// Mono -> stereo when that median is at most trust_px; stereo -> mono when it is above
+    /// distrust_px. Once trusted the far stereo observations pull the poses towards themselves and
+    /// the measured bias shrinks, so the way back needs less. Where they were set
+    /// (docs/local_map.md): on the shared drive, whose far stereo makes the whole run 0.7 % long
+    /// (ATE 0.20 m against 0.08 mono), the median of six windows never came under 0.19 px (mode
+    /// mlp; 0.33 in none); on the simulator's streets, where far stereo lowers the median ATE, it
+    /// mostly reads 0.05-0.15 px.
+    double trust_px = 0.15;
+    double distrust_px = 0.2;
     /// Gauss-Newton iterations of each point's triangulation.
     int iterations = 5;
 
     void validate() const {
         if (min_views < 2 || !(min_parallax_deg > 0.0 && min_parallax_deg < 90.0) || !(max_rms_px > 0.0) ||
-            min_points < 1 || !(trust_px >= 0.0) || !(distrust_px >= trust_px) || votes_to_switch < 1 ||
+            min_points < 1 || windows < 1 || windows > kMaxWindows || !(trust_px >= 0.0) || !(distrust_px >= trust_px) ||
             iterations < 1)
             throw InvalidArgument("FarStereoCheckConfig: min_views >= 2, min_parallax_deg in (0, 90), max_rms_px > 0, "
-                                  "min_points >= 1, 0 <= trust_px <= distrust_px, votes_to_switch >= 1, iterations >= 1");
+                                  "min_points >= 1, windows in [1, 32], 0 <= trust_px <= distrust_px, iterations >= 1");
     }
 };
 
@@ -72,8 +80,11 @@ struct FarStereoMeasurement {
     double bias_px = std::numeric_limits<double>::quiet_NaN();
     /// The same as a median relative depth error of the stereo depths (stereo / triangulated - 1).
     double relative_depth_error = std::numeric_limits<double>::quiet_NaN();
-    /// The vote it cast: +1 unbiased, -1 biased, 0 none (too few points, or between the tolerances).
-    int vote = 0;
+    /// The window counted as evidence (at least min_points points).
+    bool counted = false;
+    /// The evidence after it: the median bias of the last `windows` counted windows since the
+    /// decision last changed; NaN until there are that many.
+    double evidence_px = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The per-run decision on far stereo observations. Deterministic; its buffers grow to the
@@ -135,16 +146,20 @@ public:
         m.bias_px = median(disparity_error_);
         m.relative_depth_error = median(relative_error_);
         if (m.points >= config_.min_points) {
-            if (std::abs(m.bias_px) <= config_.trust_px) m.vote = 1;
-            else if (std::abs(m.bias_px) > config_.distrust_px) m.vote = -1;
+            m.counted = true;
+            recent_[next_] = m.bias_px;
+            next_ = (next_ + 1) % config_.windows;
+            filled_ = std::min(filled_ + 1, config_.windows);
         }
-        if (m.vote == 0) streak_ = 0;
-        else if ((m.vote > 0) == (streak_ > 0)) streak_ += m.vote;
-        else streak_ = m.vote;
-        const bool want = streak_ > 0;
-        if (static_cast<std::size_t>(std::abs(streak_)) >= config_.votes_to_switch && want != trusted_) {
-            trusted_ = want;
-            ++switches_;
+        if (m.counted && filled_ == config_.windows) {
+            evidence_.assign(recent_.begin(), recent_.begin() + static_cast<std::ptrdiff_t>(filled_));
+            m.evidence_px = median(evidence_);
+            const double e = std::abs(m.evidence_px);
+            if (trusted_ ? e > config_.distrust_px : e <= config_.trust_px) {
+                trusted_ = !trusted_;
+                ++switches_;
+                filled_ = next_ = 0;  // the new state gathers its own evidence
+            }
         }
         last_ = m;
         return m;
@@ -210,10 +225,11 @@ private:
 
     FarStereoCheckConfig config_;
     bool trusted_ = false;
-    int streak_ = 0;  ///< consecutive votes: > 0 unbiased, < 0 biased
+    std::array<double, FarStereoCheckConfig::kMaxWindows> recent_{};  ///< ring of counted windows' biases
+    std::size_t next_ = 0, filled_ = 0;
     std::size_t switches_ = 0;
     FarStereoMeasurement last_;
-    std::vector<double> disparity_error_, relative_error_;
+    std::vector<double> disparity_error_, relative_error_, evidence_;
 };
 
 }  // namespace mlpslam

@@ -92,6 +92,7 @@ struct RunFrame {
     std::size_t far_check_points = 0;
     double far_bias_px = std::numeric_limits<double>::quiet_NaN();
     double far_relative_depth_error = std::numeric_limits<double>::quiet_NaN();  ///< its FarStereoMeasurement::relative_depth_error
+    double far_evidence_px = std::numeric_limits<double>::quiet_NaN();  ///< FarStereoMeasurement::evidence_px
     /// local-map VO: far keypoints were stereo observations after the frame (the check trusted them)
     bool far_stereo = false;
     std::array<double, kRunModuleCount> ms{};  ///< by RunModule
@@ -317,6 +318,7 @@ template <class Vo>
             f.far_check_points = r.map.far_check.points;
             f.far_bias_px = r.map.far_check.bias_px;
             f.far_relative_depth_error = r.map.far_check.relative_depth_error;
+            f.far_evidence_px = r.map.far_check.evidence_px;
             f.far_stereo = r.map.far_stereo;
             if (r.map_tracked) f.translation_sigma_m = r.map.translation_sigma_m;
             if (t > 0 && !r.map_tracked) run.map_failures.push_back({t, std::string(r.map_failure)});

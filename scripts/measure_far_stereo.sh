@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Far keypoints mono all run and stereo all run beside the default, which checks them per run
+# (`--far-stereo auto`, docs/local_map.md "Far points"): `none` and `full` on every scenario and
+# seed of data/suites/default.txt and on the real drive at start frames 0-4, into
+# docs/data/far_stereo/NAME/REPLICATE/{none,full}_{mono,stereo}.json. The suite's own runs
+# (docs/data/suite/) are the `auto` column; scripts/far_stereo_table.py prints the comparison.
+#
+#   bash scripts/measure_far_stereo.sh [--out DIR] [--jobs N]     about 45 min on 2 cores (220 runs)
+#
+# The simulated sequences must exist (bash scripts/bench_suite.sh makes them in build/suite/data).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=docs/data/far_stereo
+jobs=2
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --out) out="$2"; shift 2 ;;
+    --jobs) jobs="$2"; shift 2 ;;
+    *) echo "measure_far_stereo.sh: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+exec bash scripts/measure_variants.sh --out "$out" --jobs "$jobs" \
+  "none_mono=--mode none --far-stereo mono" "none_stereo=--mode none --far-stereo stereo" \
+  "full_mono=--mode full --far-stereo mono" "full_stereo=--mode full --far-stereo stereo"
