@@ -15,19 +15,8 @@ import os
 import statistics
 import sys
 
-
-def load(path):
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except (OSError, json.JSONDecodeError):
-        return None
-
-
-def spread(values):
-    if not values:
-        return "-"
-    return f"{statistics.median(values):.3f} ({min(values):.3f}-{max(values):.3f})"
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from belief_table import load, spread  # noqa: E402  (one reader of run JSONs)
 
 
 def main():

@@ -8,17 +8,9 @@
 #   bash scripts/measure_far_stereo.sh [--out DIR] [--jobs N]     about 45 min on 2 cores (220 runs)
 #
 # The simulated sequences must exist (bash scripts/bench_suite.sh makes them in build/suite/data).
+# The flags go to scripts/measure_variants.sh (a later --out wins over the default).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out=docs/data/far_stereo
-jobs=2
-while [[ $# -gt 0 ]]; do
-  case "$1" in
-    --out) out="$2"; shift 2 ;;
-    --jobs) jobs="$2"; shift 2 ;;
-    *) echo "measure_far_stereo.sh: unknown argument $1" >&2; exit 2 ;;
-  esac
-done
-exec bash scripts/measure_variants.sh --out "$out" --jobs "$jobs" \
+exec bash scripts/measure_variants.sh --out docs/data/far_stereo "$@" \
   "none_mono=--mode none --far-stereo mono" "none_stereo=--mode none --far-stereo stereo" \
   "full_mono=--mode full --far-stereo mono" "full_stereo=--mode full --far-stereo stereo"

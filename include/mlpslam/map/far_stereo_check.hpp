@@ -15,6 +15,7 @@
 #include <mlpslam/error.hpp>
 #include <mlpslam/map/local_map.hpp>
 #include <mlpslam/map/types.hpp>
+#include <mlpslam/statistics.hpp>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -143,8 +144,8 @@ public:
         }
         m.points = disparity_error_.size();
         if (m.points == 0) return m;
-        m.bias_px = median(disparity_error_);
-        m.relative_depth_error = median(relative_error_);
+        m.bias_px = median_in_place(std::span<double>(disparity_error_));
+        m.relative_depth_error = median_in_place(std::span<double>(relative_error_));
         if (m.points >= config_.min_points) {
             m.counted = true;
             recent_[next_] = m.bias_px;
@@ -153,7 +154,7 @@ public:
         }
         if (m.counted && filled_ == config_.windows) {
             evidence_.assign(recent_.begin(), recent_.begin() + static_cast<std::ptrdiff_t>(filled_));
-            m.evidence_px = median(evidence_);
+            m.evidence_px = median_in_place(std::span<double>(evidence_));
             const double e = std::abs(m.evidence_px);
             if (trusted_ ? e > config_.distrust_px : e <= config_.trust_px) {
                 trusted_ = !trusted_;
@@ -213,14 +214,6 @@ private:
         const Eigen::Vector3d a = x - map.keyframe(oldest).center_world();
         const Eigen::Vector3d b = x - map.keyframe(newest).center_world();
         return a.dot(b) <= min_cos * a.norm() * b.norm();
-    }
-
-    static double median(std::vector<double>& v) {
-        const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-        std::nth_element(v.begin(), mid, v.end());
-        double m = *mid;
-        if (v.size() % 2 == 0) m = 0.5 * (m + *std::max_element(v.begin(), mid));
-        return m;
     }
 
     FarStereoCheckConfig config_;

@@ -259,7 +259,7 @@ private:
         if (r.ok && map_.config().far_observations_mono) {
             report_.far_check = far_check_.measure(map_, bundle_.point_ids());
             map_.set_far_stereo_trusted(far_check_.trusted());
-            report_.far_stereo = far_check_.trusted();
+            report_.far_stereo = map_.far_stereo_trusted();
         }
     }
 

@@ -197,10 +197,8 @@ struct SequenceRun {
         }
         s.measurements = bias.size();
         if (!bias.empty()) {
-            std::sort(bias.begin(), bias.end());
-            std::sort(relative.begin(), relative.end());
-            s.median_bias_px = bias[bias.size() / 2];
-            s.median_relative_depth_error = relative[relative.size() / 2];
+            s.median_bias_px = upper_median_in_place(std::span<double>(bias));
+            s.median_relative_depth_error = upper_median_in_place(std::span<double>(relative));
         }
         return s;
     }
