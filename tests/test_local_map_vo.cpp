@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -184,5 +185,40 @@ TEST_CASE("LocalMapVo: the first frame pair is matched without a motion prior, s
         INFO("frame " << t << ": step " << step.transpose() << ", truth " << truth.transpose());
         CHECK((step - truth).norm() < 0.03);
     }
+    fs::remove_all(root);
+}
+
+TEST_CASE("LocalMapVo: buses crossing in front of a standing car are refused as the world's motion", "[localmap][sim]") {
+    // The crossing street of seed 2 (the suite's): the ego stands at the stop line from frame 55;
+    // at frame 69 a bus covering most of the view makes the points' largest consensus a lateral
+    // step of 0.35 m. Without the motion-model check the track follows the bus sideways.
+    const fs::path root = fs::temp_directory_path() / "mlpslam_test_local_map_vo_crossing";
+    const vo::StereoSequence s = simulated_sequence(root, sim::Scenario::Crossing, 2, 150);
+    auto run = [&](double bound_m) {
+        RobustPoseSolverConfig sc;
+        sc.max_motion_model_deviation_m = bound_m;
+        vo::LocalMapVoConfig vc;
+        vc.map.max_motion_model_deviation_m = bound_m;
+        PipelineConfig pc;
+        pc.mode = FilterMode::None;
+        vo::LocalMapVo vo(s.camera, vc, FilterPipeline(pc, NoClassifier{}, RobustPoseSolver(sc)));
+        vo::RunOptions options;
+        options.score_labels = false;
+        return vo::run_sequence(s, vo, options);
+    };
+    const double inf = std::numeric_limits<double>::infinity();
+    const vo::SequenceRun unchecked = run(inf), checked = run(RobustPoseSolverConfig{}.max_motion_model_deviation_m);
+    auto error = [&](const vo::SequenceRun& r, std::size_t t) {
+        return (r.poses[t].translation - s.ground_truth[t].translation).norm() -
+               (r.poses[60].translation - s.ground_truth[60].translation).norm();
+    };
+    INFO("growth of the error from frame 60 to 72: unchecked " << error(unchecked, 72) << " m, checked " << error(checked, 72) << " m");
+    CHECK(unchecked.refused_consensus_frames() == 0);
+    CHECK(error(unchecked, 72) > 1.0);
+    CHECK(checked.frames[69].refused_consensus);
+    CHECK(checked.refused_consensus_frames() >= 3);
+    CHECK(error(checked, 72) < 0.3);
+    // before the bus, and on the rest of the approach, the same frames
+    for (std::size_t t = 0; t < 69; ++t) CHECK(checked.poses[t].translation == unchecked.poses[t].translation);
     fs::remove_all(root);
 }

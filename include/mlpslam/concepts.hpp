@@ -55,14 +55,18 @@ enum class PoseFailure : std::uint8_t {
     /// the points constrain the translation too weakly to trust it (PoseEstimate::
     /// translation_sigma_m above the solver's bound: too few close points, say)
     TranslationUnobservable,
+    /// the only consensus the points gave moves the camera further from the measured motion
+    /// model than a vehicle can in one frame (RobustPoseSolverConfig::max_motion_model_deviation_m):
+    /// a large mover taken for the world, say, so the caller goes on from its motion model
+    ContradictsMotionModel,
 };
 
 /// Short lowercase text of a failure reason ("too few points", ...).
 [[nodiscard]] constexpr std::string_view to_string(PoseFailure f) noexcept {
-    constexpr std::array<std::string_view, 9> names{"none",           "invalid input",   "too few points",
-                                                    "too few inliers", "singular system", "non-finite result",
-                                                    "implausible motion", "no RANSAC consensus",
-                                                    "translation not observable"};
+    constexpr std::array<std::string_view, 10> names{"none",           "invalid input",   "too few points",
+                                                     "too few inliers", "singular system", "non-finite result",
+                                                     "implausible motion", "no RANSAC consensus",
+                                                     "translation not observable", "contradicts the motion model"};
     return names[static_cast<std::size_t>(f)];
 }
 
@@ -90,6 +94,10 @@ struct PoseEstimate {
     /// final normal equations (the pose covariance at one pixel of noise at octave 0): how well
     /// the points constrain where the camera went. NaN when the solver does not say.
     double translation_sigma_m = std::numeric_limits<double>::quiet_NaN();
+    /// A RANSAC consensus was refused because it moved the camera further from the measured
+    /// motion model than a vehicle can in one frame (RobustPoseSolver; the returned pose, if ok,
+    /// is the one refined from the prior).
+    bool refused_contradicting_consensus = false;
 
     /// Text of the failure ("none" when ok; "unspecified" for a solver that gave no reason).
     [[nodiscard]] constexpr std::string_view failure_text() const noexcept {

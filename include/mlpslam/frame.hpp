@@ -24,6 +24,10 @@ struct FrameData {
     GrayImageView previous_left;
     GrayImageView current_left;
     RigidMotion motion_prior;  ///< T_{t<-t-1} guess (constant velocity, IMU, or identity)
+    /// motion_prior is a measured motion (a velocity from tracked frames, an IMU), not a guess:
+    /// the pose solver may then refuse a consensus that contradicts it (RobustPoseSolverConfig::
+    /// max_motion_model_deviation_m). false (an identity guess, the first frames): nothing refused.
+    bool motion_prior_measured = false;
     /// Ground truth, for diagnosis only (FilterMode::Oracle): entry b is non-zero when the object
     /// of boxes[b] truly moves. Empty when unknown.
     std::span<const std::uint8_t> box_is_moving;

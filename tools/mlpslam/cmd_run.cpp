@@ -106,6 +106,12 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
         const vo::FrameSpread sigma = run.translation_sigma();
         j["translation_sigma_m"] = {{"frames", sigma.frames}, {"median", sigma.median}, {"p90", sigma.p90}, {"max", sigma.max}};
         j["translation_unobservable_frames"] = run.translation_unobservable_frames();
+        j["refused_consensus_frames"] = run.refused_consensus_frames();
+        const vo::SceneSummary scene = run.scene();
+        auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+        j["scene"] = {{"frames", scene.frames}, {"close_points_median", number(scene.close_points_median)},
+                      {"close_points_min", scene.close_points_min}, {"far_share", number(scene.far_share)},
+                      {"mover_share", number(scene.mover_share)}};
         j["belief"] = {{"enabled", o.belief.enabled}, {"decay", o.belief.decay}, {"cap", o.belief.cap},
                        {"threshold", o.belief.threshold}, {"object_weight", o.belief.object_weight},
                        {"forget_frames", o.belief.forget_frames}, {"keep_frame_refusals", o.belief.keep_frame_refusals},
@@ -174,6 +180,13 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
     for (const auto& f : run.failures) out << "  [" << f.frame << ": " << f.reason << "]";
     if (const std::size_t n = run.translation_unobservable_frames(); n > 0)
         out << "\nframes whose translation the scene could not constrain (went on from the motion model): " << n;
+    if (const std::size_t n = run.refused_consensus_frames(); n > 0)
+        out << "\nframes whose points' consensus contradicted the motion model (a mover taken for the world, refused): " << n;
+    if (const vo::SceneSummary scene = run.scene(); scene.frames > 0) {
+        out << "\nscene: " << scene.close_points_median << " close matched points per frame (fewest "
+            << scene.close_points_min << "), " << std::lround(100 * scene.far_share) << " % of the matches far or without depth";
+        if (std::isfinite(scene.mover_share)) out << ", " << std::lround(100 * scene.mover_share) << " % on movers";
+    }
     out << "\ndescriptor fallbacks: " << fallbacks << "  mean fine-pose inliers: " << mean_inliers << '\n';
     if (run.local_map)
         out << "local map: " << run.frames.back().keyframes << " keyframes, " << run.frames.back().map_points

@@ -23,6 +23,7 @@
 #include <mlpslam/map/projection_search.hpp>
 #include <mlpslam/map/tracker_report.hpp>
 #include <mlpslam/map/types.hpp>
+#include <mlpslam/pose/residuals.hpp>
 #include <mlpslam/pose/solver.hpp>
 
 #include <Eigen/Geometry>
@@ -57,13 +58,17 @@ public:
     /// @throws InvalidArgument for an invalid camera or configuration.
     LocalMapTracker(StereoCamera camera, LocalMapTrackerConfig config = {})
         : config_(config), map_(camera, config.map), window_(config.window), search_(config.search),
-          optimizer_(config.pose), bundle_(config.bundle), culler_(config.culling), far_check_(config.far_check) {
+          information_(config.pose.scale_factor), optimizer_(config.pose), bundle_(config.bundle), culler_(config.culling), far_check_(config.far_check) {
         config_.keyframes.validate();
+        if (!(config_.max_motion_model_deviation_m > 0.0))
+            throw InvalidArgument("LocalMapTrackerConfig: max_motion_model_deviation_m must be positive (infinity: no check)");
     }
 
     /// Tracks `frame` (keypoints and exclusions filled; map_points cleared): `from_previous`
     /// holds the (previous keypoint, current keypoint) pairs of the frame-to-frame matches,
-    /// `predicted` the pose to start from. Writes frame.map_points and frame.camera_from_world
+    /// `predicted` the pose to start from, `motion_model` (optional) T_{camera<-world} of the
+    /// measured constant-velocity model, against which the map's pose is checked
+    /// (max_motion_model_deviation_m). Writes frame.map_points and frame.camera_from_world
     /// (the prediction when tracking fails). The first frame becomes the first keyframe with a
     /// point per admitted stereo keypoint. A failed frame becomes a keyframe that seeds new points,
     /// so the map recovers.
@@ -74,7 +79,8 @@ public:
     /// mapping is not idle for the keyframe decision (KeyFramePolicy::mapping_idle), as ORB-SLAM2's.
     template <LocalBundleAdjuster Adjuster>
     const MapTrackReport& track(MapFrame& frame, std::span<const std::pair<int, int>> from_previous,
-                                const RigidMotion& predicted, Adjuster& adjuster) {
+                                const RigidMotion& predicted, Adjuster& adjuster,
+                                const RigidMotion* motion_model = nullptr) {
         report_ = MapTrackReport{};
         report_.far_stereo = map_.far_stereo_trusted();
         if constexpr (BackgroundBundleAdjuster<Adjuster>)
@@ -96,7 +102,7 @@ public:
         report_.searched = stats.matched;
         report_.in_frustum = stats.in_frustum;
         report_.dynamic_votes += stats.dynamic_votes;
-        solve_pose(frame, predicted);
+        solve_pose(frame, predicted, motion_model);
         retire_voted();
         KeyFramePolicy policy = config_.keyframes;
         if constexpr (BackgroundBundleAdjuster<Adjuster>) policy.mapping_idle = policy.mapping_idle && !adjuster.busy();
@@ -163,8 +169,16 @@ private:
         }
     }
 
-    // PoseOptimizer on the matched points, expressed in the predicted camera, from identity.
-    void solve_pose(MapFrame& frame, const RigidMotion& predicted) {
+    // The camera centres of two T_{camera<-world} lie within max_motion_model_deviation_m.
+    [[nodiscard]] bool agrees(const RigidMotion& a, const RigidMotion& b) const noexcept {
+        const Eigen::Vector3d ca = -(a.rotation.transpose() * a.translation);
+        const Eigen::Vector3d cb = -(b.rotation.transpose() * b.translation);
+        return (ca - cb).norm() <= config_.max_motion_model_deviation_m;
+    }
+
+    // PoseOptimizer on the matched points, expressed in the predicted camera, from identity; a
+    // pose that contradicts `motion_model` is solved again from the model's own inliers alone.
+    void solve_pose(MapFrame& frame, const RigidMotion& predicted, const RigidMotion* motion_model) {
         const StereoCamera& cam = map_.camera();
         points_.clear();
         point_keypoint_.clear();
@@ -190,11 +204,26 @@ private:
             point_keypoint_.push_back(static_cast<std::uint32_t>(k));
         }
         use_.assign(points_.size(), 1);
-        const PoseEstimate e = optimizer_.solve(cam, points_, use_, RigidMotion::identity());
+        PoseEstimate e = optimizer_.solve(cam, points_, use_, RigidMotion::identity());
+        if (motion_model != nullptr && e.ok && !agrees(e.motion * predicted, *motion_model)) {
+            report_.refused_consensus = true;
+            const RigidMotion model = *motion_model * predicted.inverse();  // in the predicted camera
+            const PoseOptimizerConfig& o = config_.pose;
+            model_consensus_.assign(points_.size(), 0);
+            for (std::size_t j = 0; j < points_.size(); ++j)
+                model_consensus_[j] = is_inlier_of(cam, model, points_[j], information_, o.chi2_stereo, o.chi2_mono);
+            e = optimizer_.solve(cam, points_, model_consensus_, model);
+            if (e.ok && !agrees(e.motion * predicted, *motion_model)) {
+                e.ok = false;
+                e.failure = PoseFailure::ContradictsMotionModel;
+            }
+        }
         if (!e.ok || e.inliers < config_.min_inliers) {
             report_.failure = !e.ok ? e.failure_text() : "too few local-map inliers";
             report_.inliers = e.ok ? e.inliers : 0;
             for (auto& m : frame.map_points) m = kNoMapId;
+            // the prediction may be the contradicted consensus itself: the frame takes the model
+            if (report_.refused_consensus) frame.camera_from_world = detail::orthonormalized(*motion_model);
             return;
         }
         report_.ok = true;
@@ -307,6 +336,7 @@ private:
     LocalMap map_;
     LocalWindow window_;
     ProjectionSearch search_;
+    OctaveInformation information_;
     PoseOptimizer optimizer_;
     BundleWindow bundle_;
     KeyFrameCuller culler_;
@@ -316,7 +346,7 @@ private:
     std::vector<MapId> previous_map_points_, voted_;
     std::vector<Correspondence> points_;
     std::vector<std::uint32_t> point_keypoint_;
-    std::vector<std::uint8_t> use_;
+    std::vector<std::uint8_t> use_, model_consensus_;
 };
 
 }  // namespace mlpslam

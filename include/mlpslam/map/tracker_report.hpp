@@ -46,6 +46,13 @@ struct LocalMapTrackerConfig {
     /// A point that is a pose outlier in this many consecutive frames it was matched in is
     /// retired (its reprojection error against the tracked poses keeps growing).
     std::uint32_t outlier_streak_to_retire = 3;
+    /// With a motion model (track()'s `motion_model`), a map pose whose camera centre lies
+    /// further than this from the model's, metres, contradicts it (the bound of
+    /// RobustPoseSolverConfig::max_motion_model_deviation_m: 1.5 g at 10 Hz). The matched map
+    /// points the model explains are then solved alone, from the model; with min_inliers inliers and
+    /// no contradiction it is the pose, else tracking the map fails ("contradicts the motion
+    /// model") and the frame takes the model's pose. Infinity: nothing contradicts.
+    double max_motion_model_deviation_m = 0.15;
 };
 
 /// What LocalMapTracker::track did with one frame.
@@ -60,6 +67,9 @@ struct MapTrackReport {
     std::size_t inliers = 0;        ///< map points the pose kept
     /// PoseEstimate::translation_sigma_m of the map pose (NaN when it failed)
     double translation_sigma_m = std::numeric_limits<double>::quiet_NaN();
+    /// The map's consensus contradicted the motion model and was refused (the pose, if ok, is
+    /// the solve from the model's own inliers)
+    bool refused_consensus = false;
     std::size_t dynamic_votes = 0;  ///< votes cast this frame
     std::size_t retired_dynamic = 0;   ///< points retired by their votes
     std::size_t retired_outliers = 0;  ///< points retired as repeated pose outliers

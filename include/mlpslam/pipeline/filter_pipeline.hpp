@@ -132,7 +132,7 @@ public:
             report_.fine_points = count(use_);
             if (config_.final_pose == FinalPose::Solve) {
                 const auto t = Clock::now();
-                report_.fine = solver_.solve(frame.camera, frame.correspondences, use_, frame.motion_prior);
+                report_.fine = solve_pose(frame, frame.motion_prior);
                 report_.timings.fine_pose_ms = ms_since(t);
             } else {
                 report_.fine.motion = frame.motion_prior;  // the host solves it: not ok, no failure
@@ -148,7 +148,7 @@ public:
         report_.coarse_points = count(use_);
         {
             const auto t = Clock::now();
-            report_.coarse = solver_.solve(frame.camera, frame.correspondences, use_, frame.motion_prior);
+            report_.coarse = solve_pose(frame, frame.motion_prior);
             report_.timings.coarse_pose_ms = ms_since(t);
         }
         report_.errors_from_prior = !report_.coarse.ok;
@@ -169,7 +169,7 @@ public:
         report_.fine_points = count(use_);
         if (config_.final_pose == FinalPose::Solve) {
             const auto t = Clock::now();
-            report_.fine = solver_.solve(frame.camera, frame.correspondences, use_, frame.coarse_motion);
+            report_.fine = solve_pose(frame, frame.coarse_motion);
             report_.timings.fine_pose_ms = ms_since(t);
         } else {
             report_.fine = report_.coarse;  // the host solves the final pose
@@ -210,6 +210,17 @@ private:
     using Clock = std::chrono::steady_clock;
     [[nodiscard]] static double ms_since(Clock::time_point t) noexcept {
         return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+    }
+
+    // The pose of the points in use_ from `initial`; a solver that can check its result against
+    // the measured motion model (RobustPoseSolver) is given it when the frame has one.
+    PoseEstimate solve_pose(const FrameData& frame, const RigidMotion& initial) {
+        const std::span<const std::uint8_t> use(use_);
+        if constexpr (requires { solver_.solve(frame.camera, frame.correspondences, use, initial, &frame.motion_prior); })
+            return solver_.solve(frame.camera, frame.correspondences, use, initial,
+                                 frame.motion_prior_measured ? &frame.motion_prior : nullptr);
+        else
+            return solver_.solve(frame.camera, frame.correspondences, use, initial);
     }
     [[nodiscard]] static std::size_t count(const std::vector<std::uint8_t>& mask) noexcept {
         std::size_t c = 0;

@@ -9,6 +9,7 @@
 
 #include <mlpslam/camera.hpp>
 #include <mlpslam/geometry.hpp>
+#include <mlpslam/pose/point_model.hpp>
 #include <mlpslam/types.hpp>
 
 #include <Eigen/Core>
@@ -93,6 +94,20 @@ namespace detail {
 [[nodiscard]] inline bool mono_residual(const StereoCamera& camera, const RigidMotion& motion, const Correspondence& c,
                                         Eigen::Vector2d& residual_px, MonoJacobian* jacobian = nullptr) noexcept {
     return mono_residual(camera, motion, previous_point(camera, c), c.u2, c.v2, residual_px, jacobian);
+}
+
+/// True when `c` is usable for a pose (is_usable_for_pose) and `motion` explains it: its chi2
+/// (information by octave) within `chi2_stereo` for a stereo point, `chi2_mono` for a mono one.
+/// An inlier of that motion, as the pose optimiser and RANSAC count them.
+[[nodiscard]] inline bool is_inlier_of(const StereoCamera& camera, const RigidMotion& motion, const Correspondence& c,
+                                       const OctaveInformation& information, double chi2_stereo, double chi2_mono) noexcept {
+    if (!is_usable_for_pose(c)) return false;
+    if (is_stereo_for_pose(c)) {
+        Eigen::Vector3d r;
+        return stereo_residual(camera, motion, c, r) && information(c.octave) * r.squaredNorm() <= chi2_stereo;
+    }
+    Eigen::Vector2d r;
+    return mono_residual(camera, motion, c, r) && information(c.octave) * r.squaredNorm() <= chi2_mono;
 }
 
 }  // namespace mlpslam

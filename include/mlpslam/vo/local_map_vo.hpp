@@ -78,10 +78,17 @@ public:
         result_ = LocalMapVoFrame{};
         static_cast<StereoVoFrame&>(result_) = f;
         fill_map_frame(left.cols, left.rows, f.index, boxes, box_is_moving);
-        const RigidMotion predicted = vo_.poses().back().inverse();
-        const MapTrackReport& r = background_ ? tracker_.track(frame_, vo_.keypoint_pairs(), predicted, *background_)
-                                              : tracker_.track(frame_, vo_.keypoint_pairs(), predicted, adjuster_);
-        vo_.correct_last_pose(frame_.camera_from_world.inverse());
+        const auto& poses = vo_.poses();
+        const RigidMotion predicted = poses.back().inverse();
+        // the measured constant-velocity model as T_{camera<-world}: the map's pose is checked against it
+        std::optional<RigidMotion> model;
+        if (f.index > 0 && vo_.frame().motion_prior_measured && poses.size() >= 2)
+            model = vo_.frame().motion_prior * poses[poses.size() - 2].inverse();
+        const RigidMotion* motion_model = model ? &*model : nullptr;
+        const MapTrackReport& r = background_
+                                      ? tracker_.track(frame_, vo_.keypoint_pairs(), predicted, *background_, motion_model)
+                                      : tracker_.track(frame_, vo_.keypoint_pairs(), predicted, adjuster_, motion_model);
+        vo_.correct_last_pose(frame_.camera_from_world.inverse(), r.ok);
         result_.map = r;
         result_.map_tracked = r.ok;
         if (!r.ok) result_.map_failure = r.failure;

@@ -10,6 +10,7 @@
 #include <mlpslam/frame.hpp>
 #include <mlpslam/geometry.hpp>
 #include <mlpslam/statistics.hpp>
+#include <mlpslam/vo/scene.hpp>
 #include <mlpslam/vo/sequence.hpp>
 
 #include <algorithm>
@@ -82,6 +83,11 @@ struct RunFrame {
     /// The pipeline's pose failed because the points did not constrain the translation
     /// (PoseFailure::TranslationUnobservable): the frame went on from the motion model.
     bool translation_unobservable = false;
+    /// The pipeline refused a consensus of the points that contradicted the measured motion model
+    /// (PoseEstimate::refused_contradicting_consensus, coarse or fine pose): a mover taken for
+    /// the world, kept out. The frame failed only if nothing else tracked it (the map did, or the
+    /// pose came from the model: RunFailure "contradicts the motion model").
+    bool refused_consensus = false;
     /// local-map VO: a local BA was written back in this frame (MapTrackReport::ba_finished),
     /// its solve time wherever it ran, and whether a new keyframe cut it short
     bool ba_finished = false;
@@ -95,6 +101,8 @@ struct RunFrame {
     double far_evidence_px = std::numeric_limits<double>::quiet_NaN();  ///< FarStereoMeasurement::evidence_px
     /// local-map VO: far keypoints were stereo observations after the frame (the check trusted them)
     bool far_stereo = false;
+    /// The frame's matched points by stereo depth (vo/scene.hpp): what the street gave the tracker.
+    ScenePoints scene;
     std::array<double, kRunModuleCount> ms{};  ///< by RunModule
 };
 
@@ -218,10 +226,28 @@ struct SequenceRun {
         return s;
     }
 
+    /// The run's scene (vo/scene.hpp): close points per frame, the far share of the matches and,
+    /// when the run was scored, the share of matches on movers.
+    [[nodiscard]] SceneSummary scene() const {
+        std::vector<ScenePoints> points;
+        points.reserve(frames.size());
+        for (const RunFrame& f : frames) points.push_back(f.scene);
+        const double dynamic = score ? static_cast<double>(score->in_box.true_positive + score->in_box.false_negative) : -1.0;
+        return summarize_scene(points, dynamic);
+    }
+
     /// Frames whose translation the scene could not constrain (RunFrame::translation_unobservable).
     [[nodiscard]] std::size_t translation_unobservable_frames() const noexcept {
         std::size_t n = 0;
         for (const RunFrame& f : frames) n += f.translation_unobservable;
+        return n;
+    }
+
+    /// Frames whose points' consensus contradicted the motion model and was refused
+    /// (RunFrame::refused_consensus).
+    [[nodiscard]] std::size_t refused_consensus_frames() const noexcept {
+        std::size_t n = 0;
+        for (const RunFrame& f : frames) n += f.refused_consensus;
         return n;
     }
 
@@ -287,6 +313,8 @@ template <class Vo>
         f.dynamic = r.report.dynamic;
         f.belief_overruled = r.report.belief_overruled;
         if (r.report.fine.ok) f.translation_sigma_m = r.report.fine.translation_sigma_m;
+        f.refused_consensus = r.report.fine.refused_contradicting_consensus || r.report.coarse.refused_contradicting_consensus;
+        f.scene = count_scene_points(vo.correspondences(), kSceneCloseDepthBaselines * sequence.camera.baseline_m);
         const auto& s = r.report.timings;
         auto set = [&](RunModule m, double v) { f.ms[static_cast<std::size_t>(m)] = v; };
         set(RunModule::Extraction, r.frontend.extraction_ms);
@@ -318,6 +346,7 @@ template <class Vo>
             f.far_relative_depth_error = r.map.far_check.relative_depth_error;
             f.far_evidence_px = r.map.far_check.evidence_px;
             f.far_stereo = r.map.far_stereo;
+            f.refused_consensus = f.refused_consensus || r.map.refused_consensus;
             if (r.map_tracked) f.translation_sigma_m = r.map.translation_sigma_m;
             if (t > 0 && !r.map_tracked) run.map_failures.push_back({t, std::string(r.map_failure)});
         }

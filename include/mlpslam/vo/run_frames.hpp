@@ -16,7 +16,7 @@ namespace mlpslam::vo {
 
 /// The header line of write_frames_csv.
 inline void write_frames_csv_header(std::ostream& out) {
-    out << "frame,tracked,map_tracked,keyframe,keyframes,map_points,ba_finished,ba_interrupted,ba_solve_ms,far_check_points,far_bias_px,far_evidence_px,far_stereo";
+    out << "frame,tracked,map_tracked,keyframe,keyframes,map_points,ba_finished,ba_interrupted,ba_solve_ms,far_check_points,far_bias_px,far_evidence_px,far_stereo,close_points,far_points,refused_consensus";
     for (const std::string_view name : kRunModuleNames) out << ',' << name << "_ms";
     out << '\n';
 }
@@ -29,7 +29,8 @@ inline void write_frames_csv(const std::filesystem::path& path, const SequenceRu
         for (const RunFrame& f : run.frames) {
             out << f.index << ',' << f.tracked << ',' << f.map_tracked << ',' << f.keyframe << ',' << f.keyframes << ','
                 << f.map_points << ',' << f.ba_finished << ',' << f.ba_interrupted << ',' << f.ba_solve_ms << ','
-                << f.far_check_points << ',' << f.far_bias_px << ',' << f.far_evidence_px << ',' << f.far_stereo;
+                << f.far_check_points << ',' << f.far_bias_px << ',' << f.far_evidence_px << ',' << f.far_stereo << ','
+                << f.scene.close << ',' << f.scene.far << ',' << f.refused_consensus;
             for (const double ms : f.ms) out << ',' << ms;
             out << '\n';
         }

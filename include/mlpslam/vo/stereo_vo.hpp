@@ -30,6 +30,14 @@ struct StereoVoConfig {
     /// matched again by descriptor (ORB-SLAM2 falls back from the motion model to the reference
     /// keyframe in the same situation).
     std::size_t min_projection_matches = 100;
+    /// The velocity of the tracked frames is a measured motion model (FrameData::
+    /// motion_prior_measured), so the pose solver refuses a consensus that contradicts it (a
+    /// large mover taken for the world: PoseFailure::ContradictsMotionModel, the frame goes on
+    /// from the model). After this many such frames in a row with no other measurement of the
+    /// pose (a map that tracked it: correct_last_pose), the model is no longer trusted and the
+    /// points' consensus is taken again: a model must not hold the track forever. 0: the
+    /// velocity is never handed over as measured.
+    std::size_t max_frames_on_motion_model = 10;
 };
 
 /// What StereoVo did with one frame.
@@ -83,6 +91,8 @@ public:
             result_.report = *report;
             result_.tracked = report->fine.ok;
             if (!result_.tracked) result_.failure = failure_reason(report->fine);
+            frames_on_motion_model_ =
+                report->fine.failure == PoseFailure::ContradictsMotionModel ? frames_on_motion_model_ + 1 : 0;
             // A failed frame goes on from the motion model; the runner reports it.
             const RigidMotion current_from_previous = result_.tracked ? frame_.fine_motion : velocity_;
             velocity_ = current_from_previous;
@@ -114,8 +124,10 @@ public:
     [[nodiscard]] const std::vector<std::pair<int, int>>& keypoint_pairs() const noexcept { return pairs_; }
     /// Replaces the last frame's pose T_{world<-camera} by a better one (a tracker that refines
     /// it against a map); the motion model follows, so the next frame is predicted from it.
-    void correct_last_pose(const RigidMotion& world_from_camera) {
+    /// `measured`: the pose was measured (the map tracked it), which also measures the model.
+    void correct_last_pose(const RigidMotion& world_from_camera, bool measured = true) {
         if (poses_.empty()) return;
+        if (measured) frames_on_motion_model_ = 0;
         poses_.back() = world_from_camera;
         if (poses_.size() >= 2) velocity_ = world_from_camera.inverse() * poses_[poses_.size() - 2];
     }
@@ -178,6 +190,7 @@ private:
         frame_.previous_left = opencv::gray_view(previous_left_);
         frame_.current_left = opencv::gray_view(current_left_);
         frame_.motion_prior = velocity_;
+        frame_.motion_prior_measured = motion_model_ && frames_on_motion_model_ < config_.max_frames_on_motion_model;
         return pipeline_.process(frame_);
     }
 
@@ -196,6 +209,8 @@ private:
     FrameData frame_;
     RigidMotion velocity_ = RigidMotion::identity();
     bool motion_model_ = false;  ///< velocity_ was measured (a frame pair was tracked)
+    /// frames in a row whose pose came from the model because the points contradicted it
+    std::size_t frames_on_motion_model_ = 0;
     std::vector<RigidMotion> poses_;
     StereoVoFrame result_;
 };
