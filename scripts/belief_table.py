@@ -26,6 +26,14 @@ def load(path):
         return None
 
 
+def write_json(path, obj, indent=1):
+    """Writes obj to path through a temporary file renamed over it (a reader never sees half)."""
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(obj, f, indent=indent)
+    os.replace(tmp, path)
+
+
 def loss(j):
     b = j.get("live_labels", {}).get("in_box")
     if not b:
@@ -95,10 +103,7 @@ def main():
                   "static_point_loss": {**{"full": [loss(j) if j else None for j in suite["full"]]},
                                         **{v: [loss(j) if j else None for j in mine[v]] for v in variants}}}
     if a.json:
-        tmp = a.json + ".tmp"
-        with open(tmp, "w") as f:
-            json.dump(out, f, indent=1)
-        os.replace(tmp, a.json)
+        write_json(a.json, out)
 
 
 if __name__ == "__main__":

@@ -16,7 +16,7 @@ import statistics
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from belief_table import load, spread  # noqa: E402  (one reader of run JSONs)
+from belief_table import load, spread, write_json  # noqa: E402  (one reader of run JSONs)
 
 
 def main():
@@ -62,10 +62,7 @@ def main():
           " | ".join(spread(pooled[c]) for c in columns) + " | | |")
     summary["simulated"] = {f"{m}_{v}": (statistics.median(pooled[(m, v)]) if pooled[(m, v)] else None) for m, v in columns}
     if a.json:
-        tmp = a.json + ".tmp"
-        with open(tmp, "w") as f:
-            json.dump(summary, f, indent=1)
-        os.replace(tmp, a.json)
+        write_json(a.json, summary)
 
 
 if __name__ == "__main__":

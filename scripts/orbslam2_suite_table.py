@@ -17,7 +17,7 @@ import statistics
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from belief_table import load, spread  # noqa: E402
+from belief_table import load, spread, write_json  # noqa: E402
 
 TARGET = 1.25
 SEQUENCE = re.compile(r"^(?P<name>[a-z]+)_s(?P<seed>\d+)_f(?P<frames>\d+)$")
@@ -87,10 +87,7 @@ def main():
         out[drive] = row(f"the drive ({len(orb)} ORB-SLAM2 runs from frame 0; starts {starts[0]}-{starts[-1]})",
                          len(starts), orb, none, full, True)
     if a.json:
-        tmp = a.json + ".tmp"
-        with open(tmp, "w") as f:
-            json.dump(out, f, indent=2)
-        os.replace(tmp, a.json)
+        write_json(a.json, out, indent=2)
 
 
 if __name__ == "__main__":

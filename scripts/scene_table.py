@@ -18,7 +18,7 @@ import statistics
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from belief_table import load  # noqa: E402
+from belief_table import load, write_json  # noqa: E402
 from orbslam2_suite_table import orbslam2_runs  # noqa: E402
 
 PROPERTIES = [("close_points_median", "close points / frame"), ("close_points_min", "fewest close"),
@@ -108,10 +108,7 @@ def main():
             cells.append(f"{rho:+.2f} (n {n})" if rho is not None else "-")
         print(f"| {label} | " + " | ".join(cells) + " |")
     if a.json:
-        tmp = a.json + ".tmp"
-        with open(tmp, "w") as f:
-            json.dump(rows, f, indent=2)
-        os.replace(tmp, a.json)
+        write_json(a.json, rows, indent=2)
 
 
 if __name__ == "__main__":
