@@ -11,6 +11,11 @@
 //   identity, RANSAC, refinement), RANSAC forced by min_prior_inlier_fraction = 1.
 // BM_Baseline_ResidualPass_1000: one pass of residual evaluation (stereo/mono_residual without
 //   Jacobian) over the same 1,000 points: RANSAC costs are also reported in these passes.
+// BM_RobustPoseSolver_RefusedMover_400: a bus crossing ahead with 250 of the 400 points
+//   (tests/pose_scene.hpp two_motion_street, the test's street): the solve given the measured
+//   motion model, which refuses the bus's consensus and solves the model's points again, against
+//   the same solve without the model (the 4-argument solve, which takes the bus): what a refused
+//   frame costs beyond an ordinary one.
 // Each benchmark's counter `x_baseline` is its time divided by its baseline's, both measured in
 // this program (the baseline is timed again inside the benchmark, median of 5).
 
@@ -162,6 +167,23 @@ void BM_RobustPoseSolver_Ransac_1000_30pctOutliers(benchmark::State& state) {
     state.SetLabel("x_baseline = time / one residual pass over the 1000 points");
 }
 
+void BM_RobustPoseSolver_RefusedMover_400(benchmark::State& state) {
+    Rng rng(2024);
+    const StereoCamera cam = PoseScene{}.camera;
+    const RigidMotion ego{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, -1.0)};
+    const std::vector<Correspondence> points = mlpslam::test::two_motion_street(rng, cam, ego, 150, 250, {0.4, 0.0, 0.0});
+    const std::vector<std::uint8_t> use(points.size(), 1);
+    RobustPoseSolver solver;
+    const double seconds = timed_loop(state, [&] {
+        PoseEstimate e = solver.solve(cam, points, use, ego, &ego);
+        benchmark::DoNotOptimize(e);
+    });
+    state.counters["refused"] = solver.last_report().contradicted_motion_model ? 1 : 0;
+    const double without = median_seconds([&] { benchmark::DoNotOptimize(solver.solve(cam, points, use, ego)); }, 50);
+    state.counters["x_baseline"] = seconds / without;
+    state.SetLabel("x_baseline = time / the same solve without the motion model (which takes the bus)");
+}
+
 void BM_Baseline_ResidualPass_1000(benchmark::State& state) {
     const Setup s = make_setup(0.7, 0.3);
     for (auto _ : state) benchmark::DoNotOptimize(residual_pass(s));
@@ -174,5 +196,6 @@ BENCHMARK(BM_PoseOptimizer_1000Stereo_Default)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Baseline_DenseEigenGaussNewton40)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_P3pRansac_1000_30pctOutliers)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RobustPoseSolver_Ransac_1000_30pctOutliers)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RobustPoseSolver_RefusedMover_400)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Baseline_ResidualPass_1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

@@ -94,4 +94,26 @@ inline double rotation_error_rad(const RigidMotion& a, const RigidMotion& b) {
     return so3_log(a.rotation.transpose() * b.rotation).norm();
 }
 
+// A street seen from a camera that moved by `ego` (T_{t<-t-1}): `statics` points of the world and
+// `movers` points of one object that moved by `object_shift_m` (in camera t-1) besides, as a bus
+// crossing ahead; 0.5 px of noise, 70 % stereo.
+inline std::vector<Correspondence> two_motion_street(Rng& rng, const StereoCamera& cam, const RigidMotion& ego,
+                                                     std::size_t statics, std::size_t movers, const Eigen::Vector3d& object_shift_m) {
+    std::vector<Correspondence> points;
+    for (std::size_t i = 0; i < statics + movers; ++i) {
+        const bool mover = i >= statics;
+        const double z = mover ? rng.uniform(9.0, 13.0) : rng.uniform(4.0, 30.0);
+        const Eigen::Vector3d x = cam.back_project(rng.uniform(50.0, 1190.0), rng.uniform(40.0, 330.0), z);
+        const Eigen::Vector3d y = ego * (mover ? Eigen::Vector3d(x + object_shift_m) : x);
+        if (!(y.z() > 1.0)) continue;
+        Correspondence c;
+        const Eigen::Vector2d uv1 = cam.project(x), uv2 = cam.project(y);
+        c.u1 = static_cast<float>(uv1.x()), c.v1 = static_cast<float>(uv1.y()), c.depth1_m = static_cast<float>(x.z());
+        c.u2 = static_cast<float>(uv2.x() + 0.5 * rng.normal()), c.v2 = static_cast<float>(uv2.y() + 0.5 * rng.normal());
+        if (rng.uniform(0.0, 1.0) < 0.7) c.right_u2 = static_cast<float>(uv2.x() - cam.bf() / y.z() + 0.5 * rng.normal());
+        points.push_back(c);
+    }
+    return points;
+}
+
 }  // namespace mlpslam::test

@@ -574,39 +574,13 @@ TEST_CASE("a scene that cannot constrain the translation is a reported failure, 
     CHECK_THROWS_AS(PoseOptimizer(bad_config), InvalidArgument);
 }
 
-namespace {
-
-// A street seen from a camera that moved by `ego` (T_{t<-t-1}): `statics` points of the world and
-// `movers` points of one object that moved by `object_shift_m` (in camera t-1) besides, as a bus
-// crossing ahead; 0.5 px of noise, 70 % stereo.
-std::vector<Correspondence> two_motion_street(Rng& rng, const StereoCamera& cam, const RigidMotion& ego,
-                                              std::size_t statics, std::size_t movers, const Eigen::Vector3d& object_shift_m) {
-    std::vector<Correspondence> points;
-    for (std::size_t i = 0; i < statics + movers; ++i) {
-        const bool mover = i >= statics;
-        const double z = mover ? rng.uniform(9.0, 13.0) : rng.uniform(4.0, 30.0);
-        const Eigen::Vector3d x = cam.back_project(rng.uniform(50.0, 1190.0), rng.uniform(40.0, 330.0), z);
-        const Eigen::Vector3d y = ego * (mover ? Eigen::Vector3d(x + object_shift_m) : x);
-        if (!(y.z() > 1.0)) continue;
-        Correspondence c;
-        const Eigen::Vector2d uv1 = cam.project(x), uv2 = cam.project(y);
-        c.u1 = static_cast<float>(uv1.x()), c.v1 = static_cast<float>(uv1.y()), c.depth1_m = static_cast<float>(x.z());
-        c.u2 = static_cast<float>(uv2.x() + 0.5 * rng.normal()), c.v2 = static_cast<float>(uv2.y() + 0.5 * rng.normal());
-        if (rng.uniform(0.0, 1.0) < 0.7) c.right_u2 = static_cast<float>(uv2.x() - cam.bf() / y.z() + 0.5 * rng.normal());
-        points.push_back(c);
-    }
-    return points;
-}
-
-}  // namespace
-
 TEST_CASE("a consensus on a mover that contradicts the measured motion model is refused for the model's own points",
           "[pose]") {
     Rng rng(2024);
     const StereoCamera cam{718.856, 718.856, 607.1928, 185.2157, 0.5372, 1241, 376};
     const RigidMotion ego{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, -1.0)};  // 10 m/s forward
     // a bus 9-13 m ahead crossing at 4 m/s: 0.4 m a frame, and more of its points than the world's
-    const std::vector<Correspondence> points = two_motion_street(rng, cam, ego, 150, 250, {0.4, 0.0, 0.0});
+    const std::vector<Correspondence> points = mlpslam::test::two_motion_street(rng, cam, ego, 150, 250, {0.4, 0.0, 0.0});
     const std::vector<std::uint8_t> use(points.size(), 1);
     RobustPoseSolver solver;
     const PoseEstimate without = solver.solve(cam, points, use, ego);
@@ -641,7 +615,7 @@ TEST_CASE("a change of velocity a car can make is not refused: the same bits as 
     const RigidMotion ego{so3_exp(Eigen::Vector3d(0.0, 0.5 * kDeg, 0.0)), Eigen::Vector3d(0.02, 0.0, -0.9)};
     // braking at 1 g from 10 m/s: the model (last frame's velocity) 0.1 m ahead of the truth
     const RigidMotion model{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, -1.0)};
-    const std::vector<Correspondence> points = two_motion_street(rng, cam, ego, 300, 0, {0.0, 0.0, 0.0});
+    const std::vector<Correspondence> points = mlpslam::test::two_motion_street(rng, cam, ego, 300, 0, {0.0, 0.0, 0.0});
     const std::vector<std::uint8_t> use(points.size(), 1);
     RobustPoseSolver solver;
     const PoseEstimate without = solver.solve(cam, points, use, model);
