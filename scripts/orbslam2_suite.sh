@@ -4,26 +4,31 @@
 # sequences", docs/local_map.md) and of docs/data/orbslam2/tables.md.
 #
 #   scripts/orbslam2_suite.sh BUILD_DIR [--suite data/suites/default.txt] [--runs 1] [--out docs/data/orbslam2]
+#                             [--modes "unmodified"] [--scenarios "crossing jam ..."]
 #
 # BUILD_DIR is scripts/orbslam2_host.sh's (built on the first call: the peers' source and
 # vocabulary from ../shared/peers/orbslam2). The sequences must be simulated already
-# (scripts/bench_suite.sh puts them in build/suite/data/NAME_sS_fF). For each one, a sequence
-# whose OUT/NAME_sS_fF/unmodified already holds --runs runs is kept; otherwise its runs are done
-# one at a time (ORB-SLAM2 paced at the frame rate, as stereo_kitti), and only each run's
-# run.json and the sequence's summary.json are kept (the trajectories and logs are deleted).
-# Progress on stderr; then the table of scripts/orbslam2_suite_table.py.
+# (scripts/bench_suite.sh puts them in build/suite/data/NAME_sS_fF). For each one (of the
+# --scenarios named, default all) and each of --modes (orbslam2_host.sh's: unmodified is the
+# untouched build, oracle, boxdrop, ... the filters inside it), a mode whose
+# OUT/NAME_sS_fF/MODE already holds --runs runs is kept; otherwise its runs are done one at a
+# time (ORB-SLAM2 paced at the frame rate, as stereo_kitti), and only each run's run.json and the
+# sequence's summary.json are kept (the trajectories and logs are deleted). Progress on stderr;
+# then the table of scripts/orbslam2_suite_table.py.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
-usage() { sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 [ $# -ge 1 ] || usage
 build=$1
 shift
-suite="$repo/data/suites/default.txt" runs=1 out="$repo/docs/data/orbslam2"
+suite="$repo/data/suites/default.txt" runs=1 out="$repo/docs/data/orbslam2" modes=unmodified scenarios=""
 while [ $# -gt 0 ]; do
   case $1 in
     --suite) suite=$2; shift 2 ;;
     --runs) runs=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
+    --modes) modes=$2; shift 2 ;;
+    --scenarios) scenarios=$2; shift 2 ;;
     *) echo "orbslam2_suite.sh: unknown option $1" >&2; usage ;;
   esac
 done
@@ -36,6 +41,7 @@ data="$repo/build/suite/data"
 sequences=()
 while read -r kind name seeds frames _; do
   [ "$kind" = scenario ] || continue
+  [ -z "$scenarios" ] || [[ " $scenarios " == *" $name "* ]] || continue
   list=()
   IFS=',' read -ra parts <<< "$seeds"
   for p in "${parts[@]}"; do
@@ -43,33 +49,35 @@ while read -r kind name seeds frames _; do
   done
   for s in "${list[@]}"; do sequences+=("${name}_s${s}_f${frames}"); done
 done < <(sed 's/#.*//' "$suite")
-[ ${#sequences[@]} -gt 0 ] || { echo "orbslam2_suite.sh: no scenario lines in $suite" >&2; exit 2; }
+[ ${#sequences[@]} -gt 0 ] || { echo "orbslam2_suite.sh: no scenario lines in $suite${scenarios:+ named $scenarios}" >&2; exit 2; }
 
 bash "$repo/scripts/orbslam2_host.sh" "$peers/ORB_SLAM2-f2e6f51.tar.gz" "$peers/vocabulary.txt.gz" "$build" --build-only
 start=$SECONDS k=0
 for seq in "${sequences[@]}"; do
   k=$((k + 1))
-  have=0
-  [ -d "$out/$seq/unmodified" ] && have=$(find "$out/$seq/unmodified" -name run.json | wc -l)
-  if [ "$have" -ge "$runs" ]; then
-    echo "[$k/${#sequences[@]}] $seq: $have runs kept" >&2
-    continue
-  fi
-  [ -d "$data/$seq/sequences/00" ] || { echo "orbslam2_suite.sh: $data/$seq not simulated (scripts/bench_suite.sh)" >&2; exit 1; }
-  # the runs already there are kept: run numbers continue after them
-  work=$(mktemp -d)
-  bash "$repo/scripts/orbslam2_host.sh" "$peers/ORB_SLAM2-f2e6f51.tar.gz" "$peers/vocabulary.txt.gz" "$build" \
-    --odometry "$data/$seq" --sequence 00 --modes unmodified --runs $((runs - have)) --out "$work" 2>> "$build/suite.log" >/dev/null
-  mkdir -p "$out/$seq/unmodified"
-  n=$have
-  for r in $(seq 1 $((runs - have))); do
-    n=$((n + 1))
-    mkdir -p "$out/$seq/unmodified/$n"
-    cp "$work/unmodified/$r/run.json" "$out/$seq/unmodified/$n/run.json"
+  for mode in $modes; do
+    have=0
+    [ -d "$out/$seq/$mode" ] && have=$(find "$out/$seq/$mode" -name run.json | wc -l)
+    if [ "$have" -ge "$runs" ]; then
+      echo "[$k/${#sequences[@]}] $seq $mode: $have runs kept" >&2
+      continue
+    fi
+    [ -d "$data/$seq/sequences/00" ] || { echo "orbslam2_suite.sh: $data/$seq not simulated (scripts/bench_suite.sh)" >&2; exit 1; }
+    # the runs already there are kept: run numbers continue after them
+    work=$(mktemp -d)
+    bash "$repo/scripts/orbslam2_host.sh" "$peers/ORB_SLAM2-f2e6f51.tar.gz" "$peers/vocabulary.txt.gz" "$build" \
+      --odometry "$data/$seq" --sequence 00 --modes "$mode" --runs $((runs - have)) --out "$work" 2>> "$build/suite.log" >/dev/null
+    mkdir -p "$out/$seq/$mode"
+    n=$have
+    for r in $(seq 1 $((runs - have))); do
+      n=$((n + 1))
+      mkdir -p "$out/$seq/$mode/$n"
+      cp "$work/$mode/$r/run.json" "$out/$seq/$mode/$n/run.json"
+    done
+    rm -rf "$work"
+    "$build/runner-hosted/run_orbslam2" --summarise "$out/$seq" --quiet > /dev/null
+    ate=$(python3 -c "import json,sys; print(round(json.load(open(sys.argv[1]))[sys.argv[2]]['ate_median_m'], 3))" "$out/$seq/summary.json" "$mode")
+    echo "[$k/${#sequences[@]}] $seq: ORB-SLAM2 $mode ATE median $ate m (elapsed $((SECONDS - start)) s)" >&2
   done
-  rm -rf "$work"
-  "$build/runner-hosted/run_orbslam2" --summarise "$out/$seq" --quiet > /dev/null
-  ate=$(python3 -c "import json,sys; print(round(json.load(open(sys.argv[1]))['unmodified']['ate_median_m'], 3))" "$out/$seq/summary.json")
-  echo "[$k/${#sequences[@]}] $seq: ORB-SLAM2 unmodified ATE median $ate m (elapsed $((SECONDS - start)) s)" >&2
 done
 python3 "$repo/scripts/orbslam2_suite_table.py" --orbslam2 "$out" --suite-runs "$repo/docs/data/suite"
