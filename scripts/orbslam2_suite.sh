@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# ORB-SLAM2 untouched on every simulated sequence of a suite file: the reference of the
-# robustness issue's target ("none's median ATE at most 1.25 x ORB-SLAM2 unmodified on the same
-# sequences", docs/local_map.md) and of docs/data/orbslam2/tables.md.
+# ORB-SLAM2 on every simulated sequence of a suite file, untouched by default (the reference of
+# the robustness issue's target, "none's median ATE at most 1.25 x ORB-SLAM2 unmodified on the
+# same sequences", docs/local_map.md) or with the filters inside it (--modes oracle boxdrop ...:
+# the suite's purposes checked on ORB-SLAM2, docs/suite.md); tables in docs/data/orbslam2/.
 #
 #   scripts/orbslam2_suite.sh BUILD_DIR [--suite data/suites/default.txt] [--runs 1] [--out docs/data/orbslam2]
 #                             [--modes "unmodified"] [--scenarios "crossing jam ..."]
@@ -17,7 +18,7 @@
 # then the table of scripts/orbslam2_suite_table.py.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
-usage() { sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 [ $# -ge 1 ] || usage
 build=$1
 shift

@@ -94,9 +94,9 @@ struct PoseEstimate {
     /// final normal equations (the pose covariance at one pixel of noise at octave 0): how well
     /// the points constrain where the camera went. NaN when the solver does not say.
     double translation_sigma_m = std::numeric_limits<double>::quiet_NaN();
-    /// A RANSAC consensus was refused because it moved the camera further from the measured
-    /// motion model than a vehicle can in one frame (RobustPoseSolver; the returned pose, if ok,
-    /// is the one refined from the prior).
+    /// The points' consensus (from the prior or RANSAC) was refused because it moved the camera
+    /// further from the measured motion model than a vehicle can in one frame (RobustPoseSolver);
+    /// the returned pose, if ok, is the one solved from the points the model explains.
     bool refused_contradicting_consensus = false;
 
     /// Text of the failure ("none" when ok; "unspecified" for a solver that gave no reason).

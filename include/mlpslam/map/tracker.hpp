@@ -23,7 +23,6 @@
 #include <mlpslam/map/projection_search.hpp>
 #include <mlpslam/map/tracker_report.hpp>
 #include <mlpslam/map/types.hpp>
-#include <mlpslam/pose/residuals.hpp>
 #include <mlpslam/pose/solver.hpp>
 
 #include <Eigen/Geometry>
@@ -58,7 +57,7 @@ public:
     /// @throws InvalidArgument for an invalid camera or configuration.
     LocalMapTracker(StereoCamera camera, LocalMapTrackerConfig config = {})
         : config_(config), map_(camera, config.map), window_(config.window), search_(config.search),
-          information_(config.pose.scale_factor), optimizer_(config.pose), bundle_(config.bundle), culler_(config.culling), far_check_(config.far_check) {
+          optimizer_(config.pose), bundle_(config.bundle), culler_(config.culling), far_check_(config.far_check) {
         config_.keyframes.validate();
         if (!(config_.max_motion_model_deviation_m > 0.0))
             throw InvalidArgument("LocalMapTrackerConfig: max_motion_model_deviation_m must be positive (infinity: no check)");
@@ -207,12 +206,8 @@ private:
         PoseEstimate e = optimizer_.solve(cam, points_, use_, RigidMotion::identity());
         if (motion_model != nullptr && e.ok && !agrees(e.motion * predicted, *motion_model)) {
             report_.refused_consensus = true;
-            const RigidMotion model = *motion_model * predicted.inverse();  // in the predicted camera
-            const PoseOptimizerConfig& o = config_.pose;
-            model_consensus_.assign(points_.size(), 0);
-            for (std::size_t j = 0; j < points_.size(); ++j)
-                model_consensus_[j] = is_inlier_of(cam, model, points_[j], information_, o.chi2_stereo, o.chi2_mono);
-            e = optimizer_.solve(cam, points_, model_consensus_, model);
+            // the model in the predicted camera, as the points are
+            e = optimizer_.solve_explained_by(cam, points_, use_, *motion_model * predicted.inverse());
             if (e.ok && !agrees(e.motion * predicted, *motion_model)) {
                 e.ok = false;
                 e.failure = PoseFailure::ContradictsMotionModel;
@@ -336,7 +331,6 @@ private:
     LocalMap map_;
     LocalWindow window_;
     ProjectionSearch search_;
-    OctaveInformation information_;
     PoseOptimizer optimizer_;
     BundleWindow bundle_;
     KeyFrameCuller culler_;
@@ -346,7 +340,7 @@ private:
     std::vector<MapId> previous_map_points_, voted_;
     std::vector<Correspondence> points_;
     std::vector<std::uint32_t> point_keypoint_;
-    std::vector<std::uint8_t> use_, model_consensus_;
+    std::vector<std::uint8_t> use_;
 };
 
 }  // namespace mlpslam

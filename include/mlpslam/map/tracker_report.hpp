@@ -47,12 +47,12 @@ struct LocalMapTrackerConfig {
     /// retired (its reprojection error against the tracked poses keeps growing).
     std::uint32_t outlier_streak_to_retire = 3;
     /// With a motion model (track()'s `motion_model`), a map pose whose camera centre lies
-    /// further than this from the model's, metres, contradicts it (the bound of
-    /// RobustPoseSolverConfig::max_motion_model_deviation_m: 1.5 g at 10 Hz). The matched map
-    /// points the model explains are then solved alone, from the model; with min_inliers inliers and
+    /// further than this from the model's, metres, contradicts it (kMaxMotionModelDeviationM:
+    /// 1.5 g at 10 Hz). The matched map points the model explains are then solved alone, from
+    /// the model (PoseOptimizer::solve_explained_by); with min_inliers inliers and
     /// no contradiction it is the pose, else tracking the map fails ("contradicts the motion
     /// model") and the frame takes the model's pose. Infinity: nothing contradicts.
-    double max_motion_model_deviation_m = 0.15;
+    double max_motion_model_deviation_m = kMaxMotionModelDeviationM;
 };
 
 /// What LocalMapTracker::track did with one frame.

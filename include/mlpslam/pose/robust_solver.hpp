@@ -9,7 +9,6 @@
 #include <mlpslam/camera.hpp>
 #include <mlpslam/concepts.hpp>
 #include <mlpslam/pose/ransac.hpp>
-#include <mlpslam/pose/residuals.hpp>
 #include <mlpslam/pose/solver.hpp>
 #include <mlpslam/types.hpp>
 
@@ -33,13 +32,9 @@ struct RobustPoseSolverConfig {
     double min_prior_inlier_fraction = 0.5;
     bool use_ransac = true;  ///< false: only the prior path (PoseOptimizer alone)
     /// With a motion model (the 5-argument solve), a pose whose translation lies further than
-    /// this from the model's, metres, contradicts it. The model is the last frame's velocity, so
-    /// this bounds the change of velocity in one frame: 0.15 m is 1.5 g at 10 Hz (KITTI), more
-    /// than a car brakes or accelerates; on the shared KITTI drive the tracked velocity changes
-    /// by at most 0.059 m a frame (median 0.013), while a bus crossing 10 m ahead at 4 m/s
-    /// moves the consensus by 0.4 m a frame. Scale it with the frame interval squared for
-    /// another rate. Infinity: nothing contradicts.
-    double max_motion_model_deviation_m = 0.15;
+    /// this from the model's, metres, contradicts it (kMaxMotionModelDeviationM: why 0.15).
+    /// Infinity: nothing contradicts.
+    double max_motion_model_deviation_m = kMaxMotionModelDeviationM;
 };
 
 /// What the last RobustPoseSolver::solve did, beyond the returned estimate.
@@ -94,9 +89,8 @@ public:
         PoseEstimate e = solve_consensus(camera, points, use, initial);
         if (motion_model == nullptr || !e.ok || agrees(e.motion, *motion_model)) return e;
         report_.contradicted_motion_model = true;
-        mark_model_consensus(camera, points, use, *motion_model);
         PoseEstimate& m = report_.from_motion_model;
-        m = optimizer_.solve(camera, points, model_consensus_, *motion_model);
+        m = optimizer_.solve_explained_by(camera, points, use, *motion_model);
         m.refused_contradicting_consensus = true;
         if (m.ok && m.inliers >= config_.min_prior_inliers && agrees(m.motion, *motion_model)) {
             keep_optimizer_outputs();
@@ -161,15 +155,6 @@ private:
         return (motion.translation - model.translation).norm() <= config_.max_motion_model_deviation_m;
     }
 
-    // model_consensus_[i] = 1 for the used points `model` explains (is_inlier_of).
-    void mark_model_consensus(const StereoCamera& camera, std::span<const Correspondence> points,
-                              std::span<const std::uint8_t> use, const RigidMotion& model) {
-        const PoseOptimizerConfig& o = config_.optimizer;
-        model_consensus_.assign(points.size(), 0);
-        for (std::size_t i = 0; i < points.size(); ++i)
-            model_consensus_[i] = use[i] != 0 && is_inlier_of(camera, model, points[i], information_, o.chi2_stereo, o.chi2_mono);
-    }
-
     static RobustPoseSolverConfig validated(const RobustPoseSolverConfig& c) {
         if (!(c.min_prior_inlier_fraction >= 0.0 && c.min_prior_inlier_fraction <= 1.0))
             throw InvalidArgument("RobustPoseSolverConfig: min_prior_inlier_fraction must be in [0, 1]");
@@ -185,13 +170,11 @@ private:
     }
 
     RobustPoseSolverConfig config_;
-    OctaveInformation information_{config_.optimizer.scale_factor};
     PoseOptimizer optimizer_;
     P3pRansac ransac_;
     RobustPoseReport report_;
     std::vector<std::uint8_t> inlier_flags_;
     std::vector<double> point_chi2_;
-    std::vector<std::uint8_t> model_consensus_;
 };
 
 static_assert(PoseSolver<PoseOptimizer>);

@@ -10,6 +10,7 @@
 #include <mlpslam/geometry.hpp>
 #include <mlpslam/pose/normal_equations.hpp>
 #include <mlpslam/pose/point_model.hpp>
+#include <mlpslam/pose/residuals.hpp>
 #include <mlpslam/pose/se3.hpp>
 #include <mlpslam/types.hpp>
 
@@ -28,6 +29,15 @@
 #include <vector>
 
 namespace mlpslam {
+
+/// The default bound on how far a pose may lie from a measured constant-velocity motion model,
+/// metres (RobustPoseSolverConfig and LocalMapTrackerConfig::max_motion_model_deviation_m). The
+/// model is the last frame's velocity, so this bounds the change of velocity in one frame:
+/// 0.15 m is 1.5 g at 10 Hz (KITTI), more than a car brakes or accelerates; on the shared KITTI
+/// drive the tracked velocity changes by at most 0.059 m a frame (median 0.013), while a bus
+/// crossing 10 m ahead at 4 m/s moves the consensus by 0.4 m a frame. Scale it with the frame
+/// interval squared for another rate.
+inline constexpr double kMaxMotionModelDeviationM = 0.15;
 
 /// Settings of PoseOptimizer. Defaults are ORB-SLAM2's PoseOptimization.
 struct PoseOptimizerConfig {
@@ -125,6 +135,20 @@ public:
                        std::span<const std::uint8_t> use, const RigidMotion& initial,
                        std::span<const std::uint8_t> start_inliers);
 
+    /// Solves, from `model`, only the used points `model` already explains (is_inlier_of with this
+    /// optimiser's octave information and chi2 thresholds): the others cannot come back. The pose
+    /// of one of two motions in view: RobustPoseSolver and LocalMapTracker solve the motion
+    /// model's points so when the largest consensus contradicts the model.
+    PoseEstimate solve_explained_by(const StereoCamera& camera, std::span<const Correspondence> points,
+                                    std::span<const std::uint8_t> use, const RigidMotion& model) {
+        if (use.size() != points.size()) return solve(camera, points, use, model);  // InvalidInput
+        explained_.assign(points.size(), 0);
+        for (std::size_t i = 0; i < points.size(); ++i)
+            explained_[i] = use[i] != 0 &&
+                            is_inlier_of(camera, model, points[i], information_, config_.chi2_stereo, config_.chi2_mono);
+        return solve(camera, points, explained_, model);
+    }
+
     /// Inlier flag of every input point of the last solve (1 inlier, 0 outlier or unused; all 0
     /// after a failure).
     [[nodiscard]] std::span<const std::uint8_t> inliers() const noexcept { return inlier_flags_; }
@@ -160,6 +184,7 @@ private:
     std::vector<double> round_chi2_;           // per used point
     std::vector<std::uint8_t> inlier_flags_;   // per input point
     std::vector<double> point_chi2_;           // per input point
+    std::vector<std::uint8_t> explained_;      // per input point: solve_explained_by's mask
     Eigen::Matrix<double, 6, 6> final_h_ = Eigen::Matrix<double, 6, 6>::Zero();
     PoseOptimizerStats stats_;
 };
