@@ -53,19 +53,17 @@ struct ConstructedMap {
         f.reset_matches();
         for (std::size_t k = 0; k < seen.size(); ++k)
             if (seen[k].point < ids.size()) f.map_points[k] = ids[seen[k].point];
-        const std::size_t before = map.points().size();
         const MapId kf = map.add_keyframe(f, map.empty());
-        // new points come nearest first: record which constructed point each one is
-        std::vector<std::size_t> fresh;
-        for (std::size_t k = 0; k < seen.size(); ++k)
-            if (seen[k].point >= ids.size()) fresh.push_back(k);
-        REQUIRE(map.points().size() - before == fresh.size());
-        for (MapId p = static_cast<MapId>(before); p < map.points().size(); ++p) {
-            const MapObservation& o = map.point(p).observations.front();
-            const std::size_t constructed = seen[o.keypoint].point;
-            if (ids.size() <= constructed) ids.resize(constructed + 1, kNoMapId);
-            ids[constructed] = p;
+        // record which map point each constructed point seen for the first time became (new
+        // points may take retired points' slots)
+        std::size_t fresh = 0;
+        for (std::size_t k = 0; k < seen.size(); ++k) {
+            if (seen[k].point < ids.size() && ids[seen[k].point] != kNoMapId) continue;
+            ++fresh;
+            if (ids.size() <= seen[k].point) ids.resize(seen[k].point + 1, kNoMapId);
+            ids[seen[k].point] = map.keyframe(kf).map_points[k];
         }
+        REQUIRE(map.last_created_points() == fresh);
         return kf;
     }
 };

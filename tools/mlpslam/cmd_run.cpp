@@ -53,6 +53,7 @@ struct RunCommandOptions {
     std::string frames_csv;
     bool json = false;
     bool cull_keyframes = false;
+    bool fuse_points = false;
     std::string far_observations = "auto";
     DynamicBeliefConfig belief;  // enabled by --belief
     std::string detector = "ideal";
@@ -131,6 +132,15 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
                 {"median_relative_depth_error", far.median_relative_depth_error},
                 {"frames_trusted", far.frames_trusted},
                 {"first_trusted_frame", far.frames_trusted > 0 ? nlohmann::json(far.first_trusted_frame) : nlohmann::json(nullptr)}};
+            if (run.map_memory) {
+                const MapMemory& m = *run.map_memory;
+                j["local_map"]["memory"] = {{"map_mb", m.total_mb()},
+                                            {"keyframe_mb", static_cast<double>(m.keyframe_bytes) / (1024.0 * 1024.0)},
+                                            {"point_mb", static_cast<double>(m.point_bytes) / (1024.0 * 1024.0)},
+                                            {"keyframes_stored", m.keyframes}, {"keypoints_held", m.keypoints},
+                                            {"point_slots", m.point_slots}, {"observations", m.observations}};
+                j["local_map"]["culled_keyframes"] = m.keyframes - last.keyframes;
+            }
             for (const auto& f : run.map_failures)
                 j["local_map"]["map_failures"].push_back({{"frame", f.frame}, {"reason", f.reason}});
         }
@@ -197,6 +207,10 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
             << " cut short by a new keyframe, " << (o.threads > 1 ? "on their own thread" : "inline") << ")";
     if (run.local_map) out << '\n';
     if (run.peak_rss_mb > 0) out << "peak resident memory: " << std::lround(run.peak_rss_mb) << " MB\n";
+    if (run.map_memory)
+        out << "map memory: " << std::lround(run.map_memory->total_mb()) << " MB (" << run.map_memory->keypoints
+            << " keypoints in " << run.map_memory->keyframes << " keyframes, " << run.map_memory->point_slots
+            << " point slots)\n";
     if (eval) {
         out << "ate_rmse_m: " << eval->ate_rmse_m << "  rpe_trans_m: " << eval->rpe.translation_rmse_m
             << "  rpe_rot_deg: " << eval->rpe.rotation_rmse_deg;
@@ -251,6 +265,7 @@ void run_command(Context& context, const RunCommandOptions& o) {
     config.seed = o.seed;
     config.threads = o.threads;
     config.cull_keyframes = o.cull_keyframes;
+    config.fuse_points = o.fuse_points;
     const std::optional<vo::FarObservations> far = vo::parse_far_observations(o.far_observations);
     if (!far) throw InvalidArgument("unknown --far-stereo '" + o.far_observations + "' (auto, mono, stereo)");
     config.far_observations = *far;
@@ -332,6 +347,8 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
     cmd->add_option("--frames-csv", o->frames_csv,
                     "CSV of every frame: times per module and latency (ms), map size, local BA written back");
     cmd->add_flag("--cull-keyframes", o->cull_keyframes, "Cull redundant keyframes (ORB-SLAM2's rule; off by default)");
+    cmd->add_flag("--fuse-points", o->fuse_points,
+                  "Fuse each new keyframe's points with its neighbours' (ORB-SLAM2's SearchInNeighbors; off by default)");
     cmd->add_option("--far-stereo", o->far_observations,
                     "Stereo keypoints beyond 35 baselines in the map's pose and BA: auto (mono until the map finds "
                     "this run's far disparities unbiased), mono, stereo (docs/local_map.md)")

@@ -1,9 +1,10 @@
 #pragma once
 /// @file map/local_map.hpp
-/// LocalMap: keyframes and map points with stable ids, their observations, map-point creation
-/// from a keyframe's stereo points (the filters' exclusions respected), retirement and culling
-/// of points, and the removal of a culled keyframe (which keyframes: map/keyframe_culling.hpp).
-/// Eigen only.
+/// LocalMap: keyframes and map points with ids, their observations, map-point creation from a
+/// keyframe's stereo points (the filters' exclusions respected), retirement and culling of
+/// points, the removal of a culled keyframe (which keyframes: map/keyframe_culling.hpp), and what
+/// keeps a long drive's memory bounded: old keyframes' unused keypoints freed, retired points'
+/// slots handed to new points. Eigen only.
 /// @note ORB-SLAM2 Tracking::CreateNewKeyFrame and StereoInitialization, LocalMapping::
 /// MapPointCulling, MapPoint::EraseObservation, KeyFrame::SetBadFlag.
 
@@ -56,6 +57,13 @@ struct LocalMapConfig {
     int max_culled_observation_weight = 3;
     /// A point stays on the recently created list, open to culling, for this many keyframes.
     std::size_t recent_keyframes = 3;
+    /// A keyframe this many keyframes older than the newest keeps only the keypoints that observe
+    /// a map point; the others, with their descriptors, are freed (release_unobserved_keypoints).
+    /// Nothing reads them by then: points are created at a keyframe's insertion only, and every
+    /// later use of a keyframe's keypoint goes through a point's observation. The trajectory is
+    /// the same bytes with any value; what it changes is the memory a long drive holds (a
+    /// keyframe keeps about a quarter of its 2,000 keypoints, docs/local_map.md). 0: never.
+    std::size_t release_keypoints_after_keyframes = 20;
 
     void validate() const {
         if (!(pyramid.scale_factor > 1.0) || pyramid.levels < 1 || !(close_depth_baselines > 0.0) ||
@@ -65,9 +73,14 @@ struct LocalMapConfig {
     }
 };
 
-/// Keyframes and map points. Ids are indices into the storage and are never reused: retired
-/// points and culled keyframes stay (flag `bad`, their vectors freed) so every id handed out
-/// stays valid. No point observation refers to a culled keyframe. Not thread-safe.
+/// Keyframes and map points. Ids are indices into the storage. A keyframe id is never reused: a
+/// culled keyframe stays (flag `bad`, its vectors freed, its pose kept). A retired point stays
+/// flagged `bad`, its observations freed, until the keyframe after next creates points: its slot
+/// then holds a new point, so storage follows the points alive, not every point ever made (most
+/// are culled within three keyframes). So hold a point id across keyframe insertions only while
+/// the point is good; the tracker, the local window and local BA keep ids for one frame or one
+/// BA (collected before the next insertion). No point observation refers to a culled keyframe.
+/// Not thread-safe.
 class LocalMap {
 public:
     /// @throws InvalidArgument for an invalid camera or configuration.
@@ -125,6 +138,8 @@ public:
         KeyFrame& kf = keyframes_.emplace_back();
         kf.id = id;
         kf.frame_index = frame.index;
+        kf.width = frame.width;
+        kf.height = frame.height;
         kf.camera_from_world = frame.camera_from_world;
         kf.keypoints = frame.keypoints;
         kf.excluded = frame.excluded;
@@ -143,14 +158,15 @@ public:
             if (kf.map_points[i] == kNoMapId && kf.excluded[i] == 0 && kf.keypoints[i].has_depth())
                 order_.emplace_back(kf.keypoints[i].depth_m, static_cast<std::uint32_t>(i));
         std::sort(order_.begin(), order_.end());
+        // recent_ forgets retired points before their slots are handed out again
+        std::erase_if(recent_, [&](MapId p) { return points_[p].bad; });
         last_created_ = 0;
         const RigidMotion world_from_camera = kf.camera_from_world.inverse();
         for (const auto& [depth, i] : order_) {
             if (!all_stereo && !config_.far_points && depth > close_depth_m() && observed > config_.min_keyframe_points)
                 break;
             const MapKeypoint& k = kf.keypoints[i];
-            MapPoint& p = points_.emplace_back();
-            p.id = static_cast<MapId>(points_.size() - 1);
+            MapPoint& p = new_point();
             p.position_world = world_from_camera * camera_.back_project(k.u, k.v, k.depth_m);
             p.first_keyframe = id;
             p.first_frame = frame.index;
@@ -161,7 +177,64 @@ public:
             ++last_created_;
             ++observed;
         }
+        // points retired up to now may take the slots of the next keyframe's new points
+        free_slots_.insert(free_slots_.end(), retired_slots_.begin(), retired_slots_.end());
+        retired_slots_.clear();
+        if (config_.release_keypoints_after_keyframes > 0 && id >= config_.release_keypoints_after_keyframes)
+            release_unobserved_keypoints(id - static_cast<MapId>(config_.release_keypoints_after_keyframes));
         return id;
+    }
+
+    /// Frees keyframe `kf`'s keypoints that observe no map point: the others move down in their
+    /// order and their points' observations are renumbered. Afterwards the keyframe can gain no
+    /// new observation (KeyFrame::keypoints_released). Returns the keypoints freed; 0 for a culled
+    /// keyframe or one already released.
+    std::size_t release_unobserved_keypoints(MapId kf) {
+        KeyFrame& k = keyframes_[kf];
+        if (k.bad || k.keypoints_released) return 0;
+        std::size_t kept = 0;
+        for (std::size_t i = 0; i < k.keypoints.size(); ++i) {
+            const MapId p = k.map_points[i];
+            if (p == kNoMapId || points_[p].bad) continue;
+            if (kept != i) {
+                for (MapObservation& o : points_[p].observations)
+                    if (o.keyframe == kf && o.keypoint == i) {
+                        o.keypoint = static_cast<std::uint32_t>(kept);
+                        break;
+                    }
+                k.keypoints[kept] = k.keypoints[i];
+                k.map_points[kept] = p;
+                k.excluded[kept] = k.excluded[i];
+            }
+            ++kept;
+        }
+        const std::size_t freed = k.keypoints.size() - kept;
+        std::vector<MapKeypoint>(k.keypoints.begin(), k.keypoints.begin() + static_cast<std::ptrdiff_t>(kept)).swap(k.keypoints);
+        std::vector<MapId>(k.map_points.begin(), k.map_points.begin() + static_cast<std::ptrdiff_t>(kept)).swap(k.map_points);
+        std::vector<std::uint8_t>(k.excluded.begin(), k.excluded.begin() + static_cast<std::ptrdiff_t>(kept)).swap(k.excluded);
+        k.keypoints_released = true;
+        return freed;
+    }
+
+    /// What the map holds (MapMemory), counted over every keyframe and point: O(size), for
+    /// reports at the end of a run, not for every frame.
+    [[nodiscard]] MapMemory memory() const noexcept {
+        MapMemory m;
+        m.keyframes = keyframes_.size();
+        m.point_slots = points_.size();
+        m.keyframe_bytes = keyframes_.capacity() * sizeof(KeyFrame);
+        for (const KeyFrame& k : keyframes_) {
+            m.keypoints += k.keypoints.size();
+            m.keyframe_bytes += k.keypoints.capacity() * sizeof(MapKeypoint) + k.map_points.capacity() * sizeof(MapId) +
+                                k.excluded.capacity();
+        }
+        m.point_bytes = points_.capacity() * sizeof(MapPoint) +
+                        (recent_.capacity() + retired_slots_.capacity() + free_slots_.capacity()) * sizeof(MapId);
+        for (const MapPoint& p : points_) {
+            m.observations += p.observations.size();
+            m.point_bytes += p.observations.capacity() * sizeof(MapObservation);
+        }
+        return m;
     }
 
     /// Records that keypoint `keypoint` of keyframe `kf` observes point `p`.
@@ -188,6 +261,29 @@ public:
         else update_point(p);
     }
 
+    /// Merges point `from` into `into` (one point created twice; ORB-SLAM2's MapPoint::Replace):
+    /// each keyframe that observed `from` observes `into` instead on the same keypoint, unless it
+    /// already observes `into` (that keypoint then observes nothing); the frame counts add up;
+    /// `from` is retired and `into` gets its descriptor and viewing geometry anew.
+    void merge_point(MapId from, MapId into) {
+        if (from == into || points_[from].bad || points_[into].bad) return;
+        std::vector<MapObservation> moved;
+        moved.swap(points_[from].observations);
+        for (const MapObservation& o : moved) {
+            bool seen = false;
+            for (const MapObservation& q : points_[into].observations) seen = seen || q.keyframe == o.keyframe;
+            if (seen) keyframes_[o.keyframe].map_points[o.keypoint] = kNoMapId;
+            else add_observation(into, o.keyframe, o.keypoint);
+        }
+        MapPoint& a = points_[from];
+        MapPoint& b = points_[into];
+        b.visible += a.visible;
+        b.found += a.found;
+        b.dynamic_votes += a.dynamic_votes;
+        retire(from);
+        update_point(into);
+    }
+
     /// Retires `p`: its keyframes forget it, its observations are freed; the id stays valid with
     /// `bad` set.
     void retire(MapId p) {
@@ -197,6 +293,7 @@ public:
         for (const MapObservation& o : point.observations) keyframes_[o.keyframe].map_points[o.keypoint] = kNoMapId;
         std::vector<MapObservation>().swap(point.observations);
         point.observation_weight = 0;
+        retired_slots_.push_back(p);
         --good_points_;
         ++retired_;
     }
@@ -256,11 +353,28 @@ public:
     }
 
 private:
+    // A fresh point in a retired point's slot (the most recently freed first), else at the end.
+    MapPoint& new_point() {
+        MapId id = static_cast<MapId>(points_.size());
+        if (!free_slots_.empty()) {
+            id = free_slots_.back();
+            free_slots_.pop_back();
+            points_[id] = MapPoint{};
+        } else {
+            points_.emplace_back();
+        }
+        MapPoint& p = points_[id];
+        p.id = id;
+        return p;
+    }
+
     StereoCamera camera_;
     LocalMapConfig config_;
     std::vector<KeyFrame> keyframes_;
     std::vector<MapPoint> points_;
     std::vector<MapId> recent_;
+    std::vector<MapId> retired_slots_;  // retired since the last keyframe insertion
+    std::vector<MapId> free_slots_;     // retired before it: new points take these first
     std::vector<std::pair<float, std::uint32_t>> order_;
     DescriptorScratch scratch_;
     std::size_t good_points_ = 0;

@@ -9,6 +9,7 @@
 
 #include <mlpslam/camera.hpp>
 #include <mlpslam/hamming.hpp>
+#include <mlpslam/map/keypoint_grid.hpp>
 #include <mlpslam/map/local_map.hpp>
 #include <mlpslam/map/types.hpp>
 
@@ -46,22 +47,12 @@ struct ProjectionSearchStats {
 /// the first frames a search allocates nothing.
 class ProjectionSearch {
 public:
-    explicit ProjectionSearch(ProjectionSearchConfig config = {}) : config_(config) {}
+    explicit ProjectionSearch(ProjectionSearchConfig config = {}) : config_(config), grid_(config.cell_px) {}
 
     [[nodiscard]] const ProjectionSearchConfig& config() const noexcept { return config_; }
 
     /// Builds the keypoint grid of `frame` (size from frame.width, frame.height).
-    void index(const MapFrame& frame) {
-        cols_ = std::max(1, (frame.width + config_.cell_px - 1) / config_.cell_px);
-        rows_ = std::max(1, (frame.height + config_.cell_px - 1) / config_.cell_px);
-        cell_start_.assign(static_cast<std::size_t>(cols_ * rows_) + 1, 0);
-        for (const MapKeypoint& k : frame.keypoints) ++cell_start_[cell_of(k.u, k.v) + 1];
-        for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
-        cell_items_.resize(frame.keypoints.size());
-        fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
-        for (std::size_t i = 0; i < frame.keypoints.size(); ++i)
-            cell_items_[fill_[cell_of(frame.keypoints[i].u, frame.keypoints[i].v)]++] = static_cast<std::uint32_t>(i);
-    }
+    void index(const MapFrame& frame) { grid_.index(frame.keypoints, frame.width, frame.height); }
 
     /// Searches every point of `points` that is good and not yet matched in `frame`, with the
     /// frame's pose frame.camera_from_world. A point in the frustum counts as visible; a match
@@ -119,51 +110,34 @@ private:
         int second_level = -1;
     };
 
-    [[nodiscard]] std::size_t cell_of(double u, double v) const noexcept {
-        const int c = std::clamp(static_cast<int>(u) / config_.cell_px, 0, cols_ - 1);
-        const int r = std::clamp(static_cast<int>(v) / config_.cell_px, 0, rows_ - 1);
-        return static_cast<std::size_t>(r * cols_ + c);
-    }
-
     // Best and second best unmatched keypoint at levels level-1..level inside the square
     // window, stereo ones with a right u within the radius of the prediction.
     [[nodiscard]] Best search_window(const MapFrame& frame, const OrbDescriptor& descriptor, double u, double v,
                                      double right_u, double radius, int level) const noexcept {
         Best best;
-        const int c0 = std::clamp(static_cast<int>(std::floor((u - radius) / config_.cell_px)), 0, cols_ - 1);
-        const int c1 = std::clamp(static_cast<int>(std::floor((u + radius) / config_.cell_px)), 0, cols_ - 1);
-        const int r0 = std::clamp(static_cast<int>(std::floor((v - radius) / config_.cell_px)), 0, rows_ - 1);
-        const int r1 = std::clamp(static_cast<int>(std::floor((v + radius) / config_.cell_px)), 0, rows_ - 1);
-        for (int r = r0; r <= r1; ++r)
-            for (int c = c0; c <= c1; ++c) {
-                const auto cell = static_cast<std::size_t>(r * cols_ + c);
-                for (std::size_t j = cell_start_[cell]; j < cell_start_[cell + 1]; ++j) {
-                    const std::uint32_t i = cell_items_[j];
-                    const MapKeypoint& k = frame.keypoints[i];
-                    if (k.octave < level - 1 || k.octave > level) continue;
-                    if (std::abs(k.u - u) > radius || std::abs(k.v - v) > radius) continue;
-                    if (frame.map_points[i] != kNoMapId) continue;
-                    if (k.has_depth() && std::abs(k.right_u - right_u) > radius) continue;
-                    const int d = detail::hamming256(k.descriptor.data(), descriptor.data());
-                    if (d < best.distance) {
-                        best.second_distance = best.distance;
-                        best.second_level = best.level;
-                        best.distance = d;
-                        best.level = k.octave;
-                        best.keypoint = static_cast<int>(i);
-                    } else if (d < best.second_distance) {
-                        best.second_distance = d;
-                        best.second_level = k.octave;
-                    }
-                }
+        grid_.for_each_near(u, v, radius, [&](std::uint32_t i) {
+            const MapKeypoint& k = frame.keypoints[i];
+            if (k.octave < level - 1 || k.octave > level) return;
+            if (std::abs(k.u - u) > radius || std::abs(k.v - v) > radius) return;
+            if (frame.map_points[i] != kNoMapId) return;
+            if (k.has_depth() && std::abs(k.right_u - right_u) > radius) return;
+            const int d = detail::hamming256(k.descriptor.data(), descriptor.data());
+            if (d < best.distance) {
+                best.second_distance = best.distance;
+                best.second_level = best.level;
+                best.distance = d;
+                best.level = k.octave;
+                best.keypoint = static_cast<int>(i);
+            } else if (d < best.second_distance) {
+                best.second_distance = d;
+                best.second_level = k.octave;
             }
+        });
         return best;
     }
 
     ProjectionSearchConfig config_;
-    int cols_ = 1, rows_ = 1;
-    std::vector<std::size_t> cell_start_, fill_;
-    std::vector<std::uint32_t> cell_items_;
+    KeypointGrid grid_;
 };
 
 }  // namespace mlpslam

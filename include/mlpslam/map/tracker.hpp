@@ -4,8 +4,9 @@
 /// filters' verdicts (MapFrame::excluded) deciding what is matched and what becomes a map point.
 /// Per frame: the previous frame's map points carried over the frame-to-frame matches, the local
 /// window, the projection search, PoseOptimizer from the predicted pose, retirement by dynamic
-/// votes and by repeated pose outliers; then the keyframe decision, point creation, point and
-/// keyframe culling (map/keyframe_culling.hpp, off by default) and local bundle adjustment
+/// votes and by repeated pose outliers; then the keyframe decision, point creation, point
+/// culling, point fusion with the neighbouring keyframes (map/point_fusion.hpp) and keyframe
+/// culling (map/keyframe_culling.hpp), both off by default, and local bundle adjustment
 /// through any LocalBundleAdjuster, inline, or on a BundleThread so that the tracker never waits
 /// for it (map/bundle_thread.hpp). Its settings and report: map/tracker_report.hpp. Eigen only.
 /// @note docs/local_map.md; ORB-SLAM2 Tracking::TrackLocalMap, CreateNewKeyFrame and
@@ -20,6 +21,7 @@
 #include <mlpslam/map/keyframe_policy.hpp>
 #include <mlpslam/map/local_map.hpp>
 #include <mlpslam/map/local_window.hpp>
+#include <mlpslam/map/point_fusion.hpp>
 #include <mlpslam/map/projection_search.hpp>
 #include <mlpslam/map/tracker_report.hpp>
 #include <mlpslam/map/types.hpp>
@@ -57,7 +59,7 @@ public:
     /// @throws InvalidArgument for an invalid camera or configuration.
     LocalMapTracker(StereoCamera camera, LocalMapTrackerConfig config = {})
         : config_(config), map_(camera, config.map), window_(config.window), search_(config.search),
-          optimizer_(config.pose), bundle_(config.bundle), culler_(config.culling), far_check_(config.far_check) {
+          optimizer_(config.pose), bundle_(config.bundle), fuser_(config.fusion), culler_(config.culling), far_check_(config.far_check) {
         config_.keyframes.validate();
         if (!(config_.max_motion_model_deviation_m > 0.0))
             throw InvalidArgument("LocalMapTrackerConfig: max_motion_model_deviation_m must be positive (infinity: no check)");
@@ -307,6 +309,7 @@ private:
         report_.keyframe = true;
         report_.new_points = map_.last_created_points();
         report_.culled = map_.cull_recent_points(kf);
+        report_.fusion = fuser_.fuse(map_, kf, window_);
         // A background BA still running was collected above, so no keyframe is in flight here.
         report_.culled_keyframes = culler_.cull(map_, kf, window_);
         report_.mapping_ms = ms_since(t0);
@@ -333,6 +336,7 @@ private:
     ProjectionSearch search_;
     PoseOptimizer optimizer_;
     BundleWindow bundle_;
+    PointFuser fuser_;
     KeyFrameCuller culler_;
     FarStereoCheck far_check_;
     BundleProblem problem_;

@@ -10,6 +10,7 @@
 #include <mlpslam/map/keyframe_policy.hpp>
 #include <mlpslam/map/local_map.hpp>
 #include <mlpslam/map/local_window.hpp>
+#include <mlpslam/map/point_fusion.hpp>
 #include <mlpslam/map/projection_search.hpp>
 #include <mlpslam/pose/solver.hpp>
 
@@ -28,6 +29,9 @@ struct LocalMapTrackerConfig {
     ProjectionSearchConfig search;
     KeyFramePolicy keyframes;
     BundleWindowConfig bundle;
+    /// A new keyframe's points fused with its neighbours' (off by default): what lets culling find
+    /// redundant keyframes.
+    PointFusionConfig fusion;
     KeyFrameCullingConfig culling;  ///< redundant keyframes culled after each new one (off by default)
     /// The per-run check of the far disparities after each local BA (on by default; it only acts
     /// while map.far_observations_mono is on).
@@ -76,6 +80,7 @@ struct MapTrackReport {
     bool keyframe = false;          ///< the frame became a keyframe
     std::size_t new_points = 0;     ///< points it created
     std::size_t culled = 0;         ///< recent points culled after it
+    FusionStats fusion;             ///< what fusing its points with its neighbours' did (PointFuser)
     std::size_t culled_keyframes = 0;  ///< redundant keyframes culled after it (KeyFrameCuller)
     /// A local BA's result was written back in this frame: inline, the keyframe's own; in the
     /// background, the one that finished since the last frame (or that a new keyframe collected).

@@ -20,7 +20,8 @@ namespace mlpslam {
 
 /// A 256-bit ORB descriptor.
 using OrbDescriptor = std::array<std::uint8_t, 32>;
-/// Id of a keyframe or a map point: its index in the map's storage, never reused.
+/// Id of a keyframe or a map point: its index in the map's storage. Keyframe ids are never
+/// reused; a retired point's slot is, by a later keyframe's new point (LocalMap).
 using MapId = std::uint32_t;
 /// "No map point" / "no keyframe".
 inline constexpr MapId kNoMapId = std::numeric_limits<MapId>::max();
@@ -63,10 +64,13 @@ struct MapFrame {
     }
 };
 
-/// A keyframe: its pose, its keypoints and the map point each keypoint observes.
+/// A keyframe: its pose, its keypoints and the map point each keypoint observes (all of the
+/// frame's keypoints until they are released, keypoints_released).
 struct KeyFrame {
     MapId id = kNoMapId;
     std::size_t frame_index = 0;
+    int width = 0;                          ///< image size, pixels (MapFrame's)
+    int height = 0;
     RigidMotion camera_from_world;          ///< T_{camera<-world}; local BA moves it
     std::vector<MapKeypoint> keypoints;
     std::vector<MapId> map_points;          ///< per keypoint
@@ -74,6 +78,9 @@ struct KeyFrame {
     /// Culled as redundant (map/keyframe_culling.hpp): kept in storage (ids are stable) with its
     /// pose, its vectors freed, no point observed by it; never used again.
     bool bad = false;
+    /// Its keypoints that observed no map point were freed (LocalMap::release_unobserved_keypoints):
+    /// `keypoints`, `map_points` and `excluded` then hold only the observing ones, in their order.
+    bool keypoints_released = false;
 
     /// Camera centre in the world frame.
     [[nodiscard]] Eigen::Vector3d center_world() const {
@@ -109,7 +116,9 @@ struct MapPoint {
     std::uint32_t outlier_streak = 0;  ///< consecutive frames where it was a pose outlier
     MapId first_keyframe = kNoMapId;
     std::size_t first_frame = 0;
-    bool bad = false;            ///< retired: kept in storage (ids are stable), never used again
+    /// Retired: never used again; its slot holds a new point after the next keyframe insertion
+    /// but one (LocalMap).
+    bool bad = false;
     /// Scratch of the tracker: the frame that last listed it as a local point, and the frame it
     /// was last matched in (so a frame matches a point at most once).
     std::size_t local_for_frame = std::numeric_limits<std::size_t>::max();
@@ -118,6 +127,19 @@ struct MapPoint {
     /// found / visible (ORB-SLAM2's GetFoundRatio).
     [[nodiscard]] double found_ratio() const noexcept {
         return visible > 0 ? static_cast<double>(found) / static_cast<double>(visible) : 0.0;
+    }
+};
+
+/// What a LocalMap holds in memory, counted from its vectors' capacities (LocalMap::memory).
+struct MapMemory {
+    std::size_t keyframes = 0;      ///< stored, culled ones too
+    std::size_t keypoints = 0;      ///< held by the keyframes
+    std::size_t point_slots = 0;    ///< map points stored, retired ones whose slots are not reused yet too
+    std::size_t observations = 0;   ///< of the points not retired
+    std::size_t keyframe_bytes = 0; ///< keyframes with their keypoints, map points and exclusions
+    std::size_t point_bytes = 0;    ///< points with their observations
+    [[nodiscard]] double total_mb() const noexcept {
+        return static_cast<double>(keyframe_bytes + point_bytes) / (1024.0 * 1024.0);
     }
 };
 

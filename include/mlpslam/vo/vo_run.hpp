@@ -99,6 +99,9 @@ struct VoRunConfig {
     int threads = 1;
     /// The local map culls redundant keyframes (LocalMapTrackerConfig::culling, ORB-SLAM2's rule).
     bool cull_keyframes = false;
+    /// The local map fuses each new keyframe's points with its neighbours' (LocalMapTrackerConfig::
+    /// fusion, ORB-SLAM2's SearchInNeighbors): what culling needs to find redundant keyframes.
+    bool fuse_points = false;
     /// Far stereo keypoints in the local map's pose and BA (docs/local_map.md "Far points").
     FarObservations far_observations = FarObservations::Checked;
     /// Evidence over time (stages/dynamic_belief.hpp): off by default, the single-frame pipeline.
@@ -204,6 +207,7 @@ SequenceRun run_vo_with(const StereoSequence& sequence, const VoRunConfig& confi
     // keyframe comes, as ORB-SLAM2; an offline run waits for it and keeps inline BA's map.
     mc.map.interrupt_background_ba = options.rate_hz > 0;
     mc.map.culling.enabled = config.cull_keyframes;
+    mc.map.fusion.enabled = config.fuse_points;
     mc.map.map.far_observations_mono = config.far_observations != FarObservations::Stereo;
     mc.map.far_check.enabled = config.far_observations == FarObservations::Checked;
     vo::LocalMapVo vo(sequence.camera, mc, std::move(pipeline), std::move(adjuster));
