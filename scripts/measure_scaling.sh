@@ -9,7 +9,8 @@
 #                                             the table docs/data/scaling/scaling.md and the figure
 #                                             docs/figures/scaling.png
 #   --quick                                   200/400 frames, 1,000/2,000 features, into build/scaling/
-#   --cull                                    with --cull-keyframes (a bounded map), files *_cull.*
+#   --bounded                                 with --fuse-points --cull-keyframes (point fusion and
+#                                             keyframe culling), files *_bounded.*
 #
 # The 5,000-frame simulation takes about 4 minutes and 2.5 GB in build/scaling/data (kept for
 # the next run); the runs about 15 minutes. Progress on stderr. Needs build/release/bin/mlpslam.
@@ -21,7 +22,7 @@ out=docs/data/scaling figure=docs/figures/scaling.png suffix="" extra=()
 while (($#)); do
   case $1 in
     --quick) lengths=(200 400) features=(1000 2000) feature_frames=200 out=build/scaling/quick figure=build/scaling/quick/scaling.png ;;
-    --cull) suffix=_cull extra=(--cull-keyframes) ;;
+    --bounded) suffix=_bounded extra=(--fuse-points --cull-keyframes) ;;
     -h|--help) usage; exit 0 ;;
     *) echo "measure_scaling.sh: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
   esac

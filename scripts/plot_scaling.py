@@ -37,6 +37,12 @@ def quantile(values, q):
     return v[min(len(v) - 1, int(q * (len(v) - 1) + 0.5))]
 
 
+def map_mb(summary):
+    """What the map itself held at the end (run --json local_map.memory), MB, or '-'."""
+    m = summary.get("local_map", {}).get("memory")
+    return f"{m['map_mb']:.0f}" if m else "-"
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--dir", required=True)
@@ -46,9 +52,9 @@ def main():
     p.add_argument("--features", nargs="+", type=int, required=True)
     a = p.parse_args()
     out = []
-    out.append("| run | frames | features | keyframes | map points | peak RSS MB | latency ms median / p90 | "
+    out.append("| run | frames | features | keyframes | map points | peak RSS MB | map MB | latency ms median / p90 | "
                "tracking step ms | local BA ms per keyframe | wall s | ATE m |")
-    out.append("|---|---|---|---|---|---|---|---|---|---|---|")
+    out.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
     runs = {}
     for kind, values in (("length", a.lengths), ("features", a.features)):
         for v in values:
@@ -59,6 +65,7 @@ def main():
             lm = s.get("local_map", {})
             out.append(f"| {name} | {s['frames']} | {v if kind == 'features' else 2000} | "
                        f"{lm.get('keyframes', '-')} | {lm.get('map_points', '-')} | {s['peak_rss_mb']:.0f} | "
+                       f"{map_mb(s)} | "
                        f"{median(lat):.1f} / {quantile(lat, 0.9):.1f} | {s['ms']['tracking']['median']:.1f} | "
                        f"{lm.get('local_ba_ms_per_keyframe', {}).get('median', float('nan')):.1f} | "
                        f"{s['wall_s']:.0f} | {s.get('ate_rmse_m', float('nan')):.3f} |")
@@ -99,9 +106,13 @@ def main():
     twin.set_ylabel("good map points", color="tab:orange")
     ax[0][1].set_title("map size")
     lengths = [runs[f"length_{v}{a.suffix}"][0] for v in a.lengths]
-    ax[1][0].plot(a.lengths, [r["peak_rss_mb"] for r in lengths], "o-")
+    ax[1][0].plot(a.lengths, [r["peak_rss_mb"] for r in lengths], "o-", label="peak resident memory")
+    if all(r.get("local_map", {}).get("memory") for r in lengths):
+        ax[1][0].plot(a.lengths, [r["local_map"]["memory"]["map_mb"] for r in lengths], "s-",
+                      label="the map (keyframes and points)")
+    ax[1][0].legend()
     ax[1][0].set_xlabel("frames")
-    ax[1][0].set_ylabel("peak resident memory, MB")
+    ax[1][0].set_ylabel("MB")
     ax[1][0].set_title("memory against length")
     feats = [runs[f"features_{v}{a.suffix}"][0] for v in a.features]
     ax[1][1].plot(a.features, [r["ms"]["tracking"]["median"] for r in feats], "o-", label="tracking step, median")

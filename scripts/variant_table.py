@@ -6,7 +6,7 @@
 COLUMN is MODE (the suite's own run, SUITE/NAME/REPLICATE/MODE.json) or VARIANT=MODE (a run of
 scripts/measure_variants.sh, RUNS/NAME/REPLICATE/VARIANT.json, compared with the suite's MODE).
 For each scenario and the real drive (over its start frames) prints the median (min-max) ATE of
-every column, and for each variant in how many replicates it is below its suite mode and the
+every column over the replicates that have all of them, and for each variant in how many replicates it is below its suite mode and the
 median of the paired ratio variant / mode. The last row pools every simulated run. Example
 (point fusion, docs/local_map.md):
 
@@ -65,8 +65,10 @@ def main():
                 path = (os.path.join(a.runs, name, r, f"{variant}.json") if variant
                         else os.path.join(a.suite, name, r, f"{mode}.json"))
                 got[label] = ate(path)
-                if got[label] is not None:
-                    values[label].append(got[label])
+            if any(v is None for v in got.values()):
+                continue  # a replicate counts once every column has its run
+            for label in got:
+                values[label].append(got[label])
             for label, variant, mode in variants:
                 base = ate(os.path.join(a.suite, name, r, f"{mode}.json"))
                 if got[label] is not None and base:
@@ -80,7 +82,7 @@ def main():
 
         summary[name] = {c: (statistics.median(values[c]) if values[c] else None) for c in values}
         summary[name].update({f"{v}_ratio": (statistics.median(pairs[v]) if pairs[v] else None) for v in pairs})
-        print(f"| {name} | {len(reps)} | " + " | ".join(spread(values[c[0]]) for c in columns) + " | " +
+        print(f"| {name} | {len(values[columns[0][0]])} | " + " | ".join(spread(values[c[0]]) for c in columns) + " | " +
               " | ".join(paired(pairs[v[0]]) for v in variants) + " |")
     runs = max((len(v) for v in pooled.values()), default=0)
     print(f"| every simulated run | {runs} | " + " | ".join(spread(pooled[c[0]]) for c in columns) + " | " +

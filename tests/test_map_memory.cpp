@@ -116,7 +116,7 @@ TEST_CASE("old keyframes keep only their observing keypoints, and the trajectory
             CHECK(kp.descriptor == kq.descriptor);
         }
     }
-    const MapMemory mem_a = ma.memory(), mem_b = mb.memory();
+    const MapMemory mem_a = map_memory(ma), mem_b = map_memory(mb);
     CHECK(mem_b.keypoints < mem_a.keypoints);
     CHECK(mem_b.keyframe_bytes < mem_a.keyframe_bytes);
     CHECK(mem_b.point_slots == mem_a.point_slots);

@@ -14,7 +14,9 @@
 #include <mlpslam/map/keyframe_policy.hpp>
 #include <mlpslam/map/keypoint_grid.hpp>
 #include <mlpslam/map/local_map.hpp>
+#include <mlpslam/map/local_map_config.hpp>
 #include <mlpslam/map/local_window.hpp>
+#include <mlpslam/map/map_memory.hpp>
 #include <mlpslam/map/point_fusion.hpp>
 #include <mlpslam/map/point_geometry.hpp>
 #include <mlpslam/map/projection_search.hpp>

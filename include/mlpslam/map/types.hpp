@@ -130,17 +130,4 @@ struct MapPoint {
     }
 };
 
-/// What a LocalMap holds in memory, counted from its vectors' capacities (LocalMap::memory).
-struct MapMemory {
-    std::size_t keyframes = 0;      ///< stored, culled ones too
-    std::size_t keypoints = 0;      ///< held by the keyframes
-    std::size_t point_slots = 0;    ///< map points stored, retired ones whose slots are not reused yet too
-    std::size_t observations = 0;   ///< of the points not retired
-    std::size_t keyframe_bytes = 0; ///< keyframes with their keypoints, map points and exclusions
-    std::size_t point_bytes = 0;    ///< points with their observations
-    [[nodiscard]] double total_mb() const noexcept {
-        return static_cast<double>(keyframe_bytes + point_bytes) / (1024.0 * 1024.0);
-    }
-};
-
 }  // namespace mlpslam

@@ -9,7 +9,7 @@
 #include <mlpslam/eval/live_score.hpp>
 #include <mlpslam/frame.hpp>
 #include <mlpslam/geometry.hpp>
-#include <mlpslam/map/types.hpp>
+#include <mlpslam/map/map_memory.hpp>
 #include <mlpslam/statistics.hpp>
 #include <mlpslam/vo/scene.hpp>
 #include <mlpslam/vo/sequence.hpp>
@@ -155,7 +155,7 @@ struct SequenceRun {
     /// The process's peak resident memory at the end of the run, MB (peak_resident_memory_mb; 0
     /// where unknown): what the map and the buffers cost, with everything else the process holds.
     double peak_rss_mb = 0.0;
-    /// Local-map VO: what the map held at the end of the run (LocalMap::memory).
+    /// Local-map VO: what the map held at the end of the run (map_memory).
     std::optional<MapMemory> map_memory;
 
     /// The run by the wall clock, image decoding included, seconds.
@@ -380,7 +380,7 @@ template <class Vo>
     }
     run.poses = vo.poses();
     run.peak_rss_mb = peak_resident_memory_mb();
-    if constexpr (requires { vo.map().memory(); }) run.map_memory = vo.map().memory();
+    if constexpr (requires { map_memory(vo.map()); }) run.map_memory = map_memory(vo.map());
     run.wall_s = std::chrono::duration<double>(Clock::now() - run_start).count();
     return run;
 }
