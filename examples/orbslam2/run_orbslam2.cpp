@@ -131,6 +131,15 @@ int run(const Options& o) {
     const std::vector<RigidMotion> poses = read_kitti_poses(raw_trajectory);
     fs::remove(raw_trajectory);
     write_kitti_poses(fs::path(o.out) / "trajectory.txt", poses);
+    // ORB-SLAM2 writes one line per keyframe left in its map (culled ones are gone): its map's size
+    const fs::path keyframe_trajectory = fs::path(o.out) / "KeyFrameTrajectory.orbslam2.txt";
+    slam.SaveKeyFrameTrajectoryTUM(keyframe_trajectory.string());
+    std::size_t keyframes = 0;
+    {
+        std::ifstream in(keyframe_trajectory);
+        for (std::string line; std::getline(in, line);) keyframes += !line.empty();
+    }
+    fs::remove(keyframe_trajectory);
 
     nlohmann::json j;
     j["sequence"] = seq.name;
@@ -146,6 +155,7 @@ int run(const Options& o) {
     j["poses"] = poses.size();
     j["lost_frames"] = lost;
     j["not_initialised_frames"] = not_initialised;
+    j["keyframes"] = keyframes;
     j["tracking_ms"] = spread_json(track_ms);
     if (seq.has_ground_truth() && poses.size() == seq.size()) {
         const TrajectoryEvaluation e = evaluate_trajectory(seq.ground_truth, poses, TrajectoryEvaluationOptions{});
