@@ -213,8 +213,8 @@ public:
         update_point(into);
     }
 
-    /// Retires `p`: its keyframes forget it, its observations are freed; the id stays valid with
-    /// `bad` set.
+    /// Retires `p`: its keyframes forget it, its observations are freed, `bad` is set; its slot
+    /// takes a new point from the keyframe insertion after next on.
     void retire(MapId p) {
         MapPoint& point = points_[p];
         if (point.bad) return;
