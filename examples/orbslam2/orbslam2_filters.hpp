@@ -8,6 +8,7 @@
 
 #include <mlpslam/image.hpp>
 #include <mlpslam/pipeline/modes.hpp>
+#include <mlpslam/stages/dynamic_belief.hpp>
 #include <mlpslam/types.hpp>
 
 #include <cstddef>
@@ -36,6 +37,9 @@ struct FilterSettings {
     /// Off, it is refused from the pose and the map, as in the modes that drop boxes
     /// (docs/frontend_adapter.md).
     bool probation = true;
+    /// Evidence over time (stages/dynamic_belief.hpp), per ORB-SLAM2 map point (MapPoint::mnId + 1)
+    /// and per object track; off by default. Needs a mode with a classifier.
+    DynamicBeliefConfig belief;
 };
 
 /// What the driver knows of the frame it is about to hand to System::TrackStereo.

@@ -48,8 +48,8 @@ struct Judge {
 template <class Classifier>
 struct JudgeWith final : Judge {
     FilterPipeline<Classifier, RobustPoseSolver> pipeline;
-    JudgeWith(const PipelineConfig& config, Classifier classifier, RobustPoseSolver solver)
-        : pipeline(config, std::move(classifier), std::move(solver)) {}
+    JudgeWith(const PipelineConfig& config, Classifier classifier, RobustPoseSolver solver, DynamicBelief belief)
+        : pipeline(config, std::move(classifier), std::move(solver), std::move(belief)) {}
     const FrameReport& process(FrameData& frame) override { return pipeline.process(frame); }
     bool refuses_unjudged(float u, float v, std::span<const ObjectBox> boxes,
                           std::span<const std::uint8_t> moving) const override {
@@ -70,6 +70,7 @@ struct Filters::Impl {
     FramePairer pairer;
     FrameData data;
     FrontendFrameStorage storage;
+    std::vector<std::uint64_t> point_ids;  // per correspondence: its map point's mnId + 1, 0 for a box match
     // The last judged frame: its ORB-SLAM2 id and the verdict on each keypoint.
     long long judged_frame = -1;
     std::vector<std::uint8_t> refused;  // kKeep, kRefuse or kProbation
@@ -142,6 +143,10 @@ struct Filters::Impl {
 Filters::Filters(const FilterSettings& settings) : impl_(std::make_unique<Impl>()) {
     impl_->settings = settings;
     impl_->probation = settings.probation && uses_classifier(settings.mode) && uses_boxes(settings.mode);
+    settings.belief.validate();
+    if (settings.belief.enabled && !uses_classifier(settings.mode))
+        throw InvalidArgument("evidence over time (--belief) needs a mode with a classifier, and '" +
+                              std::string(to_string(settings.mode)) + "' has none");
     PipelineConfig config;
     config.mode = settings.mode;
     config.final_pose = FinalPose::Host;  // ORB-SLAM2's PoseOptimization solves it
@@ -151,7 +156,8 @@ Filters::Filters(const FilterSettings& settings) : impl_(std::make_unique<Impl>(
                                                     [&](auto classifier) {
                                                         using C = decltype(classifier);
                                                         impl_->judge = std::make_unique<JudgeWith<C>>(
-                                                            config, std::move(classifier), RobustPoseSolver(solver));
+                                                            config, std::move(classifier), RobustPoseSolver(solver),
+                                                            DynamicBelief(settings.belief));
                                                     });
 }
 
@@ -186,6 +192,15 @@ void Filters::filter_tracked_frame(const ORB_SLAM2::Frame& last, ORB_SLAM2::Fram
     m.pairer.pair(m.pair, prior);
     bind_frontend_frame(m.pair, prior, m.data, m.storage);
     m.data.box_is_moving = m.input.moving;
+    // evidence over time follows ORB-SLAM2's map points; a second call for the same frame
+    // (TrackWithMotionModel failed, TrackReferenceKeyFrame) replaces the first one's evidence
+    m.point_ids.resize(m.pair.correspondences.size());
+    for (std::size_t k = 0; k < m.point_ids.size(); ++k) {
+        const ORB_SLAM2::MapPoint* mp = current.mvpMapPoints[m.pair.current_keypoint[k]];
+        m.point_ids[k] = m.pair.by_map_point[k] != 0 && mp != nullptr ? static_cast<std::uint64_t>(mp->mnId) + 1 : 0;
+    }
+    m.data.point_ids = m.point_ids;
+    m.data.repeat_of_last_frame = !m.records.empty() && m.records.back().frame == m.input.index;
     const auto tp = Clock::now();
     const FrameReport& report = m.judge->process(m.data);
     FrameRecord rec;

@@ -55,6 +55,7 @@ struct Options {
     double period_s = 0.1;
     bool quiet = false;
     bool no_probation = false;
+    bool belief = false;
 };
 
 nlohmann::json spread_json(std::vector<double> v) {
@@ -87,7 +88,9 @@ int run(const Options& o) {
 #ifdef MLPSLAM_ORBSLAM2_HOOKS
     std::optional<orbslam2::Filters> filters;
     if (mode) {
-        filters.emplace(orbslam2::FilterSettings{*mode, o.model, o.fit_on, o.seed, !o.no_probation});
+        orbslam2::FilterSettings settings{*mode, o.model, o.fit_on, o.seed, !o.no_probation};
+        settings.belief.enabled = o.belief;
+        filters.emplace(settings);
         orbslam2::install_filters(&*filters);
     }
 #endif
@@ -145,6 +148,7 @@ int run(const Options& o) {
     j["sequence"] = seq.name;
     j["mode"] = o.mode;
     if (o.no_probation) j["probation"] = false;
+    if (o.belief) j["belief"] = true;
     j["build"] =
 #ifdef MLPSLAM_ORBSLAM2_HOOKS
         "orbslam2+mlpslam";
@@ -311,6 +315,7 @@ int main(int argc, char** argv) {
     app.add_option("--period", o.period_s, "seconds between frames (pacing, as stereo_kitti)");
     app.add_option("--out", o.out, "output folder (trajectory.txt, run.json)");
     app.add_flag("--quiet", o.quiet, "no progress on stderr");
+    app.add_flag("--belief", o.belief, "evidence over time per map point and object (stages/dynamic_belief.hpp; classifier modes)");
     app.add_flag("--no-probation", o.no_probation,
                  "full and the rules: refuse unjudged in-box keypoints from the map too (docs/frontend_adapter.md)");
     CLI11_PARSE(app, argc, argv);
