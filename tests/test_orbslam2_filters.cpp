@@ -15,6 +15,7 @@
 #include <opencv2/core.hpp>
 
 #include <filesystem>
+#include <vector>
 
 namespace {
 
@@ -169,4 +170,41 @@ TEST_CASE("the filters inside ORB-SLAM2 refuse what they cannot do, naming it", 
     CHECK_THROWS_AS(Filters(FilterSettings{FilterMode::Full, {}, {}, 0, true}), mlpslam::InvalidArgument);
     CHECK_THROWS_AS(Filters(FilterSettings{FilterMode::Full, "/nonexistent/model.txt", {}, 0, true}), mlpslam::DataError);
     CHECK_THROWS_AS(Filters(FilterSettings{FilterMode::Epipolar, {}, {}, 0, true}), mlpslam::InvalidArgument);
+}
+
+TEST_CASE("evidence over time inside ORB-SLAM2 follows its map points and is refused without a classifier",
+          "[orbslam2][belief]") {
+    FilterSettings boxdrop{FilterMode::BoxDrop, {}, {}, 0, true};
+    boxdrop.belief.enabled = true;
+    CHECK_THROWS_WITH(Filters(boxdrop), Catch::Contains("--belief") && Catch::Contains("boxdrop"));
+    FilterSettings bad{FilterMode::Full, kModel, {}, 0, true};
+    bad.belief.enabled = true;
+    bad.belief.decay = 0.0f;
+    CHECK_THROWS_AS(Filters(bad), mlpslam::InvalidArgument);
+
+    REQUIRE(std::filesystem::exists(kModel));
+    FilterSettings with{FilterMode::Full, kModel, {}, 0, true};
+    with.belief.enabled = true;
+    const cv::Mat image(376, 1241, CV_8UC1, cv::Scalar(90));
+    // the same frame pair judged twice (TrackWithMotionModel, then TrackReferenceKeyFrame), with and
+    // without the belief: the second call replaces the first one's evidence, so one record a frame
+    // and the same verdicts as the single-frame filters on a first frame
+    std::vector<bool> refused_with, refused_without;
+    for (const bool belief : {true, false}) {
+        mlpslam::test::TwoFrames t;
+        FilterSettings s = with;
+        s.belief.enabled = belief;
+        Filters filters(s);
+        const Installed installed_filters(filters);
+        for (int call = 0; call < 2; ++call) {
+            mlpslam::orbslam2::FrameInput in = input_for(t, 1, 0);
+            in.left = in.previous_left = mlpslam::opencv::gray_view(image);
+            filters.begin_frame(std::move(in));
+            mlpslam_orbslam2::filter_tracked_frame(t.last, t.cur);
+        }
+        REQUIRE(filters.records().size() == 1);
+        auto& out = belief ? refused_with : refused_without;
+        for (int i = 0; i < t.cur.N; ++i) out.push_back(mlpslam_orbslam2::refuses_keypoint(t.cur, i));
+    }
+    CHECK(refused_with == refused_without);
 }
