@@ -3,6 +3,7 @@
 // what a culled keyframe leaves behind, and a tracker that keeps tracking with fewer keyframes.
 
 #include "alloc_counter.hpp"
+#include "map_checks.hpp"
 #include "map_world.hpp"
 
 #include <catch2/catch.hpp>
@@ -85,23 +86,6 @@ KeyFrameCullingConfig enabled() {
     return c;
 }
 
-// Every good point's observations name good keyframes, and a keyframe's map points name the
-// points that list it; a culled keyframe holds nothing.
-void check_no_reference_to_bad(const LocalMap& map) {
-    for (const MapPoint& p : map.points()) {
-        if (p.bad) {
-            CHECK(p.observations.empty());
-            continue;
-        }
-        for (const MapObservation& o : p.observations) {
-            REQUIRE_FALSE(map.keyframe(o.keyframe).bad);
-            CHECK(map.keyframe(o.keyframe).map_points[o.keypoint] == p.id);
-        }
-    }
-    for (const KeyFrame& kf : map.keyframes())
-        if (kf.bad) CHECK((kf.keypoints.empty() && kf.map_points.empty() && kf.excluded.empty()));
-}
-
 }  // namespace
 
 TEST_CASE("a keyframe whose close points three other keyframes see at its scale is redundant", "[map][culling]") {
@@ -171,7 +155,7 @@ TEST_CASE("cull takes the new keyframe's covisible keyframes one after the other
         CHECK(m.map.culled_keyframe_count() == 2);
         CHECK(m.map.live_keyframe_count() == 3);
         CHECK(m.map.keyframes().size() == 5);  // ids stay: the slots are kept
-        check_no_reference_to_bad(m.map);
+        check_map_consistent(m.map);
         // Warmed up, a cull that finds nothing more to cull allocates nothing.
         std::size_t again = 1, allocated = 1;
         bool three = true;
@@ -246,7 +230,7 @@ TEST_CASE("a culled keyframe's points lose exactly its observations, and one lef
     }
     CHECK(m.map.good_point_count() == good_before - 5);
     for (const MapId p : m.map.keyframe(3).map_points) CHECK((p == kNoMapId || !m.map.point(p).bad));
-    check_no_reference_to_bad(m.map);
+    check_map_consistent(m.map);
     CHECK(m.map.tracked_points(1, 1) == 0);
 }
 
@@ -312,7 +296,7 @@ StreetRun drive_street(bool cull, std::size_t frames) {
     CHECK(out.live + out.culled == map.keyframes().size());
     CHECK_FALSE(map.keyframe(0).bad);
     CHECK_FALSE(map.keyframe(map.last_keyframe()).bad);
-    check_no_reference_to_bad(map);
+    check_map_consistent(map);
     // The local window and the BA window of the newest keyframe leave culled keyframes out.
     LocalMap copy = map;
     LocalWindow window;

@@ -2,6 +2,7 @@
 // unused keypoints released, retired points' slots reused, duplicate points fused and merged, the
 // keypoint grid both searches use, and the map's own memory count.
 
+#include "map_checks.hpp"
 #include "map_world.hpp"
 
 #include <catch2/catch.hpp>
@@ -52,21 +53,6 @@ LocalMapTrackerConfig often() {
     return c;
 }
 
-// Every good point's observations name keyframes whose keypoint lists it back.
-void check_observations_consistent(const LocalMap& map) {
-    for (const MapPoint& p : map.points()) {
-        if (p.bad) {
-            CHECK(p.observations.empty());
-            continue;
-        }
-        for (const MapObservation& o : p.observations) {
-            const KeyFrame& k = map.keyframe(o.keyframe);
-            REQUIRE(o.keypoint < k.keypoints.size());
-            CHECK(k.map_points[o.keypoint] == p.id);
-        }
-    }
-}
-
 }  // namespace
 
 TEST_CASE("old keyframes keep only their observing keypoints, and the trajectory is the same bits", "[map][memory]") {
@@ -99,7 +85,7 @@ TEST_CASE("old keyframes keep only their observing keypoints, and the trajectory
         CHECK(k.keypoints.size() < ma.keyframe(k.id).keypoints.size());
     }
     CHECK(released_count > 3);
-    check_observations_consistent(mb);
+    check_map_consistent(mb);
     // the same points, each observed at the same pixels
     REQUIRE(ma.points().size() == mb.points().size());
     for (std::size_t i = 0; i < ma.points().size(); ++i) {
@@ -164,7 +150,7 @@ TEST_CASE("a retired point's slot holds a new point from the keyframe after next
     }
     // keyframe 0 no longer refers to the retired points
     for (const MapId p : map.keyframe(0).map_points) CHECK((p == kNoMapId || map.point(p).first_keyframe == 0));
-    check_observations_consistent(map);
+    check_map_consistent(map);
     // the recently created list holds each point once: culling retires and counts them once
     const std::size_t retired_before = map.retired_point_count();
     const std::size_t culled = map.cull_recent_points(2);
@@ -204,7 +190,7 @@ TEST_CASE("merge_point moves the observations, keeps one per keyframe and retire
     CHECK(map.point(c).bad);
     CHECK(map.point(a).observations.size() == 2);
     CHECK(map.keyframe(1).map_points[(k1 + 1) % s1.size()] == kNoMapId);
-    check_observations_consistent(map);
+    check_map_consistent(map);
 }
 
 TEST_CASE("fusion finds the points a new keyframe created twice, and leaves refused keypoints alone", "[map][fusion]") {
@@ -249,7 +235,7 @@ TEST_CASE("fusion finds the points a new keyframe created twice, and leaves refu
     CHECK(one >= common * 9 / 10);
     // the refused keypoints still observe nothing
     for (std::size_t k = 0; k < 10; ++k) CHECK(map.keyframe(0).map_points[k] == kNoMapId);
-    check_observations_consistent(map);
+    check_map_consistent(map);
 }
 
 TEST_CASE("the tracker with fusion and culling keeps tracking the synthetic street in fewer keyframes", "[map][fusion]") {
@@ -266,7 +252,7 @@ TEST_CASE("the tracker with fusion and culling keeps tracking the synthetic stre
         worst_m = std::max(worst_m, (pb[t] * SyntheticWorld::pose(t).inverse()).translation.norm());
     CHECK(worst_m < 1e-3);
     CHECK(b.map().live_keyframe_count() < a.map().live_keyframe_count());
-    check_observations_consistent(b.map());
+    check_map_consistent(b.map());
 }
 
 TEST_CASE("PointFusionConfig names the setting it refuses", "[map][fusion]") {

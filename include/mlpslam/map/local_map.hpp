@@ -199,9 +199,7 @@ public:
         std::vector<MapObservation> moved;
         moved.swap(points_[from].observations);
         for (const MapObservation& o : moved) {
-            bool seen = false;
-            for (const MapObservation& q : points_[into].observations) seen = seen || q.keyframe == o.keyframe;
-            if (seen) keyframes_[o.keyframe].map_points[o.keypoint] = kNoMapId;
+            if (points_[into].observed_by(o.keyframe)) keyframes_[o.keyframe].map_points[o.keypoint] = kNoMapId;
             else add_observation(into, o.keyframe, o.keypoint);
         }
         MapPoint& a = points_[from];

@@ -51,8 +51,9 @@ struct LocalMapConfig {
     /// a map point; the others, with their descriptors, are freed (release_unobserved_keypoints).
     /// Nothing reads them by then: points are created at a keyframe's insertion only, and every
     /// later use of a keyframe's keypoint goes through a point's observation. The trajectory is
-    /// the same bytes with any value; what it changes is the memory a long drive holds (a
-    /// keyframe keeps about a quarter of its 2,000 keypoints, docs/local_map.md). 0: never.
+    /// the same bytes with any value; what it changes is the memory a long drive holds (on the
+    /// 5,000-frame simulated street a released keyframe keeps about 370 of its 2,000 keypoints,
+    /// docs/local_map.md "A bounded map"). 0: never.
     std::size_t release_keypoints_after_keyframes = 20;
 
     void validate() const {

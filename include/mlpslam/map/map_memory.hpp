@@ -10,7 +10,7 @@
 
 namespace mlpslam {
 
-/// What a LocalMap holds in memory, counted from its vectors' capacities (LocalMap::memory).
+/// What a LocalMap holds in memory, counted from its vectors' capacities (map_memory).
 struct MapMemory {
     std::size_t keyframes = 0;      ///< stored, culled ones too
     std::size_t keypoints = 0;      ///< held by the keyframes

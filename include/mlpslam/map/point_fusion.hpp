@@ -17,6 +17,7 @@
 #include <mlpslam/map/local_window.hpp>
 #include <mlpslam/map/types.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -93,6 +94,10 @@ public:
             }
         }
         stats.keyframes = targets_.size();
+        const ScalePyramid& pyramid = map.config().pyramid;
+        inv_sigma2_.resize(static_cast<std::size_t>(std::max(pyramid.levels, 1)));
+        for (int l = 0; l < pyramid.levels; ++l)
+            inv_sigma2_[static_cast<std::size_t>(l)] = 1.0 / (pyramid.scale(l) * pyramid.scale(l));
         // the current keyframe's points into each neighbour
         good_points_of(map, current, points_);
         for (const MapId t : targets_) fuse_into(map, t, points_, stats);
@@ -126,12 +131,6 @@ private:
             if (p != kNoMapId && !map.point(p).bad) out.push_back(p);
     }
 
-    [[nodiscard]] static bool observed_by(const MapPoint& p, MapId kf) noexcept {
-        for (const MapObservation& o : p.observations)
-            if (o.keyframe == kf) return true;
-        return false;
-    }
-
     // ORB-SLAM2's Fuse: each of `points` projected into keyframe `target`.
     void fuse_into(LocalMap& map, MapId target, std::span<const MapId> points, FusionStats& stats) {
         const KeyFrame& k = map.keyframe(target);
@@ -139,34 +138,27 @@ private:
         grid_.index(k.keypoints, k.width, k.height);
         const StereoCamera& cam = map.camera();
         const ScalePyramid& pyramid = map.config().pyramid;
-        const RigidMotion& pose = k.camera_from_world;
         const Eigen::Vector3d center = k.center_world();
+        PointInView view;
         for (const MapId id : points) {
             const MapPoint& p = map.point(id);
-            if (p.bad || observed_by(p, target)) continue;
-            const Eigen::Vector3d xc = pose * p.position_world;
-            if (!(xc.z() > 0.0)) continue;
-            const double u = cam.fx * xc.x() / xc.z() + cam.cx;
-            const double v = cam.fy * xc.y() / xc.z() + cam.cy;
-            if (!(u >= 0.0 && v >= 0.0 && u < k.width && v < k.height)) continue;
-            const double right_u = u - cam.bf() / xc.z();
-            const Eigen::Vector3d ray = p.position_world - center;
-            const double distance = ray.norm();
-            if (distance < (1.0 - config_.distance_margin) * p.min_distance_m ||
-                distance > (1.0 + config_.distance_margin) * p.max_distance_m)
+            if (p.bad || p.observed_by(target)) continue;
+            if (!point_in_view(p, k.camera_from_world, center, cam, pyramid, k.width, k.height, config_.min_view_cos,
+                               config_.distance_margin, view))
                 continue;
-            if (ray.dot(p.normal) < config_.min_view_cos * distance) continue;
-            const int level = pyramid.predict_level(p.max_distance_m, distance);
+            const int level = view.level;
             const double radius = config_.radius_px * pyramid.scale(level);
             int best = -1, best_distance = std::numeric_limits<int>::max();
-            grid_.for_each_near(u, v, radius, [&](std::uint32_t i) {
+            grid_.for_each_near(view.u, view.v, radius, [&](std::uint32_t i) {
                 const MapKeypoint& kp = k.keypoints[i];
                 if (kp.octave < level - 1 || kp.octave > level) return;
                 if (k.excluded[i] != 0) return;  // the filters refused it: it observes nothing
-                const double ex = u - kp.u, ey = v - kp.v;
-                const double inv_sigma2 = 1.0 / (pyramid.scale(kp.octave) * pyramid.scale(kp.octave));
+                const double ex = view.u - kp.u, ey = view.v - kp.v;
+                const double inv_sigma2 = kp.octave >= 0 && kp.octave < pyramid.levels
+                                              ? inv_sigma2_[static_cast<std::size_t>(kp.octave)]
+                                              : 1.0 / (pyramid.scale(kp.octave) * pyramid.scale(kp.octave));
                 if (map.is_stereo_observation(kp)) {
-                    const double er = right_u - kp.right_u;
+                    const double er = view.right_u - kp.right_u;
                     if ((ex * ex + ey * ey + er * er) * inv_sigma2 > config_.chi2_stereo) return;
                 } else if ((ex * ex + ey * ey) * inv_sigma2 > config_.chi2_mono) {
                     return;
@@ -197,6 +189,7 @@ private:
     std::vector<CovisibleKeyFrame> covisible_, second_;
     std::vector<MapId> targets_, points_;
     std::vector<std::size_t> stamp_, point_stamp_;
+    std::vector<double> inv_sigma2_;  // 1 / scale(level)^2 per pyramid level
     std::size_t stamp_value_ = 0, point_stamp_value_ = 0;
 };
 

@@ -2,9 +2,12 @@
 /// @file map/point_geometry.hpp
 /// What a map point carries for the projection search, recomputed from its observations: the
 /// representative descriptor, the mean viewing direction, the scale-invariance distances, and
-/// the pyramid level predicted at a distance. Eigen only.
-/// @note ORB-SLAM2 MapPoint::ComputeDistinctiveDescriptors, UpdateNormalAndDepth, PredictScale.
+/// the pyramid level predicted at a distance; and the frustum test that uses them (the
+/// projection search and point fusion). Eigen only.
+/// @note ORB-SLAM2 MapPoint::ComputeDistinctiveDescriptors, UpdateNormalAndDepth, PredictScale,
+/// Frame::isInFrustum.
 
+#include <mlpslam/camera.hpp>
 #include <mlpslam/hamming.hpp>
 #include <mlpslam/map/types.hpp>
 
@@ -89,6 +92,43 @@ inline void update_point_geometry(MapPoint& point, std::span<const KeyFrame> key
     const int level = kf.keypoints[ref.keypoint].octave;
     point.max_distance_m = distance * pyramid.scale(level);
     point.min_distance_m = point.max_distance_m / pyramid.scale(pyramid.levels - 1);
+}
+
+/// A map point as a camera sees it (point_in_view).
+struct PointInView {
+    double u = 0.0, v = 0.0;  ///< left-image pixel
+    double right_u = 0.0;     ///< right-image column it would have
+    double distance_m = 0.0;  ///< from the camera centre
+    double view_cos = 0.0;    ///< cosine of the angle to the point's mean viewing direction
+    int level = 0;            ///< pyramid level predicted at that distance
+};
+
+/// The frustum test (ORB-SLAM2's isInFrustum): true, with `out` filled, when `point` lies in
+/// front of the camera T_{camera<-world} `pose` (centre `center`), projects into the width x
+/// height image, its distance lies within [(1 - distance_margin) min, (1 + distance_margin) max]
+/// of its scale-invariance range, and the viewing angle's cosine to its mean direction is at
+/// least `min_view_cos`.
+[[nodiscard]] inline bool point_in_view(const MapPoint& point, const RigidMotion& pose, const Eigen::Vector3d& center,
+                                        const StereoCamera& cam, const ScalePyramid& pyramid, int width, int height,
+                                        double min_view_cos, double distance_margin, PointInView& out) noexcept {
+    const Eigen::Vector3d xc = pose * point.position_world;
+    if (!(xc.z() > 0.0)) return false;
+    const double u = cam.fx * xc.x() / xc.z() + cam.cx;
+    const double v = cam.fy * xc.y() / xc.z() + cam.cy;
+    if (!(u >= 0.0 && v >= 0.0 && u < width && v < height)) return false;
+    const Eigen::Vector3d ray = point.position_world - center;
+    const double distance = ray.norm();
+    if (distance < (1.0 - distance_margin) * point.min_distance_m || distance > (1.0 + distance_margin) * point.max_distance_m)
+        return false;
+    const double view_cos = ray.dot(point.normal) / distance;
+    if (view_cos < min_view_cos) return false;
+    out.u = u;
+    out.v = v;
+    out.right_u = u - cam.bf() / xc.z();
+    out.distance_m = distance;
+    out.view_cos = view_cos;
+    out.level = pyramid.predict_level(point.max_distance_m, distance);
+    return true;
 }
 
 }  // namespace mlpslam

@@ -63,29 +63,19 @@ public:
         const StereoCamera& cam = map.camera();
         const ScalePyramid& pyramid = map.config().pyramid;
         const RigidMotion& pose = frame.camera_from_world;
-        const Eigen::Vector3d center = -(pose.rotation.transpose() * pose.translation);
+        const Eigen::Vector3d center = camera_center_world(pose);
+        PointInView view;
         for (const MapId id : points) {
             MapPoint& p = map.point(id);
             if (p.bad || p.matched_in_frame == frame.index) continue;
-            const Eigen::Vector3d xc = pose * p.position_world;
-            if (!(xc.z() > 0.0)) continue;
-            const double u = cam.fx * xc.x() / xc.z() + cam.cx;
-            const double v = cam.fy * xc.y() / xc.z() + cam.cy;
-            if (!(u >= 0.0 && v >= 0.0 && u < frame.width && v < frame.height)) continue;
-            const Eigen::Vector3d ray = p.position_world - center;
-            const double distance = ray.norm();
-            if (distance < (1.0 - config_.distance_margin) * p.min_distance_m ||
-                distance > (1.0 + config_.distance_margin) * p.max_distance_m)
+            if (!point_in_view(p, pose, center, cam, pyramid, frame.width, frame.height, config_.min_view_cos,
+                               config_.distance_margin, view))
                 continue;
-            const double view_cos = ray.dot(p.normal) / distance;
-            if (view_cos < config_.min_view_cos) continue;
             ++p.visible;
             ++stats.in_frustum;
-            const int level = pyramid.predict_level(p.max_distance_m, distance);
             const double radius =
-                (view_cos > 0.998 ? 2.5 : 4.0) * config_.radius_factor * pyramid.scale(level);
-            const double right_u = u - cam.bf() / xc.z();
-            const Best best = search_window(frame, p.descriptor, u, v, right_u, radius, level);
+                (view.view_cos > 0.998 ? 2.5 : 4.0) * config_.radius_factor * pyramid.scale(view.level);
+            const Best best = search_window(frame, p.descriptor, view.u, view.v, view.right_u, radius, view.level);
             if (best.keypoint < 0 || best.distance > config_.max_hamming) continue;
             if (best.level == best.second_level && best.distance > config_.ratio * best.second_distance) continue;
             const auto k = static_cast<std::size_t>(best.keypoint);

@@ -172,9 +172,7 @@ private:
 
     // The camera centres of two T_{camera<-world} lie within max_motion_model_deviation_m.
     [[nodiscard]] bool agrees(const RigidMotion& a, const RigidMotion& b) const noexcept {
-        const Eigen::Vector3d ca = -(a.rotation.transpose() * a.translation);
-        const Eigen::Vector3d cb = -(b.rotation.transpose() * b.translation);
-        return (ca - cb).norm() <= config_.max_motion_model_deviation_m;
+        return (camera_center_world(a) - camera_center_world(b)).norm() <= config_.max_motion_model_deviation_m;
     }
 
     // PoseOptimizer on the matched points, expressed in the predicted camera, from identity; a

@@ -18,6 +18,11 @@
 
 namespace mlpslam {
 
+/// The camera centre in the world frame of a pose T_{camera<-world}.
+[[nodiscard]] inline Eigen::Vector3d camera_center_world(const RigidMotion& camera_from_world) {
+    return -(camera_from_world.rotation.transpose() * camera_from_world.translation);
+}
+
 /// A 256-bit ORB descriptor.
 using OrbDescriptor = std::array<std::uint8_t, 32>;
 /// Id of a keyframe or a map point: its index in the map's storage. Keyframe ids are never
@@ -83,9 +88,7 @@ struct KeyFrame {
     bool keypoints_released = false;
 
     /// Camera centre in the world frame.
-    [[nodiscard]] Eigen::Vector3d center_world() const {
-        return -(camera_from_world.rotation.transpose() * camera_from_world.translation);
-    }
+    [[nodiscard]] Eigen::Vector3d center_world() const { return camera_center_world(camera_from_world); }
 };
 
 /// A keyframe's keypoint observing a map point.
@@ -123,6 +126,13 @@ struct MapPoint {
     /// was last matched in (so a frame matches a point at most once).
     std::size_t local_for_frame = std::numeric_limits<std::size_t>::max();
     std::size_t matched_in_frame = std::numeric_limits<std::size_t>::max();
+
+    /// True when keyframe `kf` observes the point.
+    [[nodiscard]] bool observed_by(MapId kf) const noexcept {
+        for (const MapObservation& o : observations)
+            if (o.keyframe == kf) return true;
+        return false;
+    }
 
     /// found / visible (ORB-SLAM2's GetFoundRatio).
     [[nodiscard]] double found_ratio() const noexcept {
