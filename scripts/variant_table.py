@@ -70,8 +70,8 @@ def main():
             for label in got:
                 values[label].append(got[label])
             for label, variant, mode in variants:
-                base = ate(os.path.join(a.suite, name, r, f"{mode}.json"))
-                if got[label] is not None and base:
+                base = got[mode] if mode in got else ate(os.path.join(a.suite, name, r, f"{mode}.json"))
+                if base:
                     pairs[label].append(got[label] / base)
         simulated = not name.startswith("2011")
         if simulated:
