@@ -18,6 +18,7 @@
 #include "mlpslam/cli.hpp"
 
 #include <array>
+#include <limits>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -245,6 +246,58 @@ CsvCounts count_csv(const LabelledDataset& ds) {
 }
 
 }  // namespace
+
+TEST_CASE("label_in_detections: the detector's boxes decide the rows and their groups, the truth the labels") {
+    auto box = [](int track, ObjectClass c, float x0, float y0, float x1, float y1) {
+        return ObjectBox{c, track, 0.9f, BoundingBox{x0, y0, x1, y1}};
+    };
+    // a big box holding a small one, and an invalid box over everything
+    const std::vector<ObjectBox> detections{box(7, ObjectClass::Car, 100, 100, 300, 200), box(8, ObjectClass::Pedestrian, 150, 120, 180, 190),
+                                            box(9, ObjectClass::Truck, 0, 0, std::numeric_limits<float>::quiet_NaN(), 375)};
+    Correspondence c;
+    c.u1 = 120, c.v1 = 150, c.depth1_m = 12.0f;
+    c.u2 = 121, c.v2 = 150;
+    label::GeometricLabel dynamic;
+    dynamic.outcome = label::LabelOutcome::Labelled, dynamic.label = kDynamicClass, dynamic.track_id = 3;
+    dynamic.object_class = ObjectClass::Cyclist, dynamic.in_object = true, dynamic.ambiguous = true, dynamic.motion_px = 4.5;
+    SECTION("in a detection: the truth's label, the detection's track and class") {
+        const auto g = label::label_in_detections(dynamic, c, detections);
+        REQUIRE(g.outcome == label::LabelOutcome::Labelled);
+        CHECK(g.label == kDynamicClass);
+        CHECK(g.track_id == 7);
+        CHECK(g.object_class == ObjectClass::Car);
+        CHECK(g.in_object);
+        CHECK(g.ambiguous);
+        CHECK(g.motion_px == 4.5);
+    }
+    SECTION("inside two detections: the smaller one, as the depth filter assigns it") {
+        c.u2 = 160;
+        CHECK(label::label_in_detections(dynamic, c, detections).track_id == 8);
+        CHECK(box_at(c.u2, c.v2, detections) == 1);
+    }
+    SECTION("in no detection (a missed object, or outside a jittered box): no row, whatever the truth") {
+        c.u2 = 400;
+        CHECK(label::label_in_detections(dynamic, c, detections).outcome == label::LabelOutcome::OutsideBoxes);
+        CHECK(box_at(c.u2, c.v2, detections) == -1);  // the invalid box holds nothing
+    }
+    SECTION("in a detection but in no true box (a false positive): a static background row") {
+        const label::GeometricLabel outside;  // OutsideBoxes
+        const auto g = label::label_in_detections(outside, c, detections);
+        REQUIRE(g.outcome == label::LabelOutcome::Labelled);
+        CHECK(g.label == kStaticClass);
+        CHECK(g.track_id == 7);
+        CHECK_FALSE(g.in_object);
+        CHECK_FALSE(g.ambiguous);
+        CHECK(g.motion_px == 0);
+        c.depth1_m = 0.0f;  // no stereo depth: skipped as the truth's labeller skips it
+        CHECK(label::label_in_detections(outside, c, detections).outcome == label::LabelOutcome::NoDepth);
+    }
+    SECTION("the truth's skips pass through") {
+        label::GeometricLabel undecided;
+        undecided.outcome = label::LabelOutcome::NoPreviousBox;
+        CHECK(label::label_in_detections(undecided, c, detections).outcome == label::LabelOutcome::NoPreviousBox);
+    }
+}
 
 TEST_CASE("committed K = 1 CSV meets the count targets and has no duplicate point", "[slow]") {
     INFO("committed dataset missing: " << kCsvK1.string());

@@ -18,7 +18,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
+#include <tuple>
 
 #include <unistd.h>
 
@@ -224,5 +226,48 @@ TEST_CASE("mlpslam simulate and label --kitti-odom end to end, bad values exit 2
     const auto missing = run({"label", "--kitti-odom", root.string(), "--seq", "99", "--out", csv.string()});
     CHECK(missing.status == 2);
     CHECK_THAT(missing.err, Contains("99"));
+    fs::remove_all(root);
+}
+
+TEST_CASE("mlpslam label --detector noisy: seeded rows grouped by the stand-in's boxes, reported", "[sim][detection]") {
+    const fs::path root = fresh_dir("noisy");
+    REQUIRE(run({"simulate", "--out", root.string(), "--seq", "00", "--scenario", "junction", "--frames", "8", "--seed", "3"}).status == 0);
+    auto label = [&](const std::string& name, std::vector<std::string> extra) {
+        std::vector<std::string> args{"label", "--kitti-odom", root.string(), "--seq", "00", "--out", (root / name).string(), "--json"};
+        args.insert(args.end(), extra.begin(), extra.end());
+        const auto r = run(args);
+        REQUIRE(r.status == 0);
+        return nlohmann::json::parse(r.out);
+    };
+    const auto ideal = label("ideal.csv", {});
+    const auto noisy = label("noisy.csv", {"--detector", "noisy", "--detector-seed", "4"});
+    const auto again = label("again.csv", {"--detector", "noisy", "--detector-seed", "4"});
+    const auto other = label("other.csv", {"--detector", "noisy", "--detector-seed", "5"});
+    CHECK(ideal["detector"] == nlohmann::json{{"kind", "ideal"}});
+    CHECK(noisy["detector"]["kind"] == "noisy");
+    CHECK(noisy["detector"]["seed"] == 4);
+    CHECK(noisy["detector"]["truth_boxes"].get<int>() > 0);
+    CHECK(noisy["detector"]["output_boxes"].get<int>() > 0);
+    auto bytes = [&](const std::string& name) {
+        std::ifstream in(root / name, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    CHECK(bytes("noisy.csv") == bytes("again.csv"));  // deterministic in the seed
+    CHECK(bytes("noisy.csv") != bytes("other.csv"));
+    CHECK(bytes("noisy.csv") != bytes("ideal.csv"));
+    // the truth is the same: a point both keep has the same label in both
+    const LabelledDataset a = read_labelled_csv(root / "ideal.csv"), b = read_labelled_csv(root / "noisy.csv");
+    REQUIRE(a.size() > 0);
+    REQUIRE(b.size() > 0);
+    std::map<std::tuple<int, float, float>, std::uint8_t> truth;
+    for (const LabelledPoint& p : a.rows) truth[{p.id2, p.u2, p.v2}] = p.label;
+    std::size_t shared = 0, agree = 0;
+    for (const LabelledPoint& p : b.rows)
+        if (auto it = truth.find({p.id2, p.u2, p.v2}); it != truth.end()) ++shared, agree += it->second == p.label;
+    CHECK(shared > b.size() / 2);
+    CHECK(agree == shared);
+    const auto bad = run({"label", "--kitti-odom", root.string(), "--seq", "00", "--out", (root / "x.csv").string(), "--detector-seed", "4"});
+    CHECK(bad.status == 2);
+    CHECK_THAT(bad.err, Contains("--detector noisy"));
     fs::remove_all(root);
 }

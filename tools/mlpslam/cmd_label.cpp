@@ -1,10 +1,12 @@
 // mlpslam label (--kitti-raw DATE_DIR --drive DRIVE | --kitti-odom ROOT --seq NN) --out CSV [--gap K]
-//               [--features N] [--moving-speed MPS] [--sigma-disparity PX] [--json]
+//               [--features N] [--moving-speed MPS] [--sigma-disparity PX] [--detector noisy ...] [--json]
 // Builds the labelled feature-point CSV of a KITTI raw drive from its 3-D tracklet boxes
 // (kitti/labeller.hpp), or of a simulated sequence in the odometry layout from its object-id
-// images and tracking labels (kitti/sim_labeller.hpp).
+// images and tracking labels (kitti/sim_labeller.hpp). With --detector noisy the rows are those
+// the detector stand-in's boxes hold, grouped by them (label/detected_labels.hpp).
 
 #include "mlpslam/cli.hpp"
+#include "mlpslam/detector_options.hpp"
 
 #include <mlpslam/label/labeller.hpp>
 #include <mlpslam/label/sim_labeller.hpp>
@@ -31,6 +33,7 @@ struct LabelOptions {
     double sigma_disparity_px = label::LabelMarginConfig{}.sigma_disparity_px;
     double sigma_count = label::LabelMarginConfig{}.sigma_count;
     double min_margin_m = label::LabelMarginConfig{}.min_margin_m;
+    DetectorOptions detector;
     bool json = false;
 };
 
@@ -78,7 +81,9 @@ nlohmann::json summary_json(const label::LabelSummary& s, const LabelOptions& o)
             {"objects", objects},
             {"median_extraction_ms", median_of(s.extraction_ms)},
             {"median_stereo_ms", median_of(s.stereo_ms)},
-            {"median_temporal_ms", median_of(s.temporal_ms)}};
+            {"median_temporal_ms", median_of(s.temporal_ms)},
+            {"detector", o.detector.config.kind == DetectorKind::Noisy ? o.detector.json(s.detector)
+                                                                        : nlohmann::json{{"kind", "ideal"}}}};
 }
 
 void run_label(Context& context, const LabelOptions& o) {
@@ -94,6 +99,7 @@ void run_label(Context& context, const LabelOptions& o) {
     config.margin.sigma_disparity_px = o.sigma_disparity_px;
     config.margin.sigma_count = o.sigma_count;
     config.margin.min_margin_m = o.min_margin_m;
+    config.detector = o.detector.config;
     if (o.features < 1) throw InvalidArgument("--features must be >= 1");
     label::LabelledDrive result;
     if (raw) {
@@ -127,7 +133,8 @@ void run_label(Context& context, const LabelOptions& o) {
         << ", behind camera " << s.behind_camera << ", duplicate keypoint or pixel " << s.duplicate_matches
         << "; matches outside every box " << s.outside_boxes << " of "
         << s.correspondences << "\n";
-    out << "  per object:\n";
+    if (o.detector.config.kind == DetectorKind::Noisy) out << "  detector: " << o.detector.json(s.detector).dump() << '\n';
+    out << (o.detector.config.kind == DetectorKind::Noisy ? "  per detector track:\n" : "  per object:\n");
     out << "    track  object    moving  speed_mps  dynamic  ambiguous  motion<1px  static_obj  background\n";
     for (const auto& [id, c] : s.objects) {
         out << "    " << std::setw(5) << id << "  " << std::left << std::setw(8) << to_string(c.object_class) << std::right
@@ -168,8 +175,12 @@ const Register label_command{"label", [](CLI::App& app, Context& context) {
     cmd->add_option("--min-margin", o->min_margin_m, "m0: margin on every box face (m)")
         ->capture_default_str()
         ->check(finite_non_negative());
+    o->detector.add(cmd, "the rows the detector stand-in's boxes hold, grouped by them; the labels stay the truth");
     cmd->add_flag("--json", o->json, "Print the counts as one JSON object");
-    cmd->callback([&context, o] { run_label(context, *o); });
+    cmd->callback([&context, o] {
+        o->detector.resolve();
+        run_label(context, *o);
+    });
 }};
 
 }  // namespace

@@ -5,6 +5,7 @@
 // the ground truth and, on a raw drive with tracklets, the live labels scored against the 3-D boxes.
 
 #include "mlpslam/cli.hpp"
+#include "mlpslam/detector_options.hpp"
 #include "mlpslam/default_model.hpp"
 
 #include <mlpslam/detection/stand_in.hpp>
@@ -56,23 +57,8 @@ struct RunCommandOptions {
     bool fuse_points = false;
     std::string far_observations = "auto";
     DynamicBeliefConfig belief;  // enabled by --belief
-    std::string detector = "ideal";
-    DetectorStandInConfig detector_config;  // seed and noise set by the --detector-* flags
+    DetectorOptions detector;
 };
-
-nlohmann::json detector_json(const RunCommandOptions& o, const DetectorStandInStats& s) {
-    nlohmann::json j{{"kind", o.detector}};
-    if (o.detector_config.kind == DetectorKind::Noisy) {
-        const auto& n = o.detector_config.noise;
-        j["seed"] = o.detector_config.seed;
-        j["miss_rate"] = n.miss_rate, j["jitter_px"] = n.jitter_px, j["scale_jitter"] = n.scale_jitter;
-        j["false_positive_rate"] = n.false_positive_rate, j["class_confusion"] = n.class_confusion;
-    }
-    j["truth_boxes"] = s.truth_boxes, j["detections"] = s.detections, j["missed"] = s.missed;
-    j["false_positives"] = s.false_positives, j["output_boxes"] = s.output_boxes;
-    j["output_false"] = s.output_false, j["output_coasting"] = s.output_coasting, j["tracks"] = s.tracks;
-    return j;
-}
 
 nlohmann::json confusion_json(const ConfusionMatrix& c) {
     return {{"points", c.total()},       {"accuracy", c.accuracy()},   {"f1", c.f1()},
@@ -97,7 +83,7 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
                          {"frames", run.frames.size()}, {"wall_s", run.wall_s},
                          {"out", o.out},              {"failures", nlohmann::json::array()},
                          {"descriptor_fallbacks", fallbacks}, {"mean_fine_inliers", mean_inliers},
-                         {"detector", detector_json(o, detector)}};
+                         {"detector", o.detector.json(detector)}};
         for (const auto& f : run.failures) j["failures"].push_back({{"frame", f.frame}, {"reason", f.reason}});
         nlohmann::json ms;
         for (std::size_t m = 0; m < vo::kRunModuleCount; ++m)
@@ -185,7 +171,7 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
     out << "sequence: " << sequence.name << "  mode: " << o.mode << "  frames: " << run.frames.size()
         << "  threads: " << o.threads << "  wall time: " << run.wall_s << " s\n";
     out << "trajectory: " << o.out << '\n';
-    out << "detector: " << detector_json(o, detector).dump() << '\n';
+    out << "detector: " << o.detector.json(detector).dump() << '\n';
     out << "failed frames: " << run.failures.size();
     for (const auto& f : run.failures) out << "  [" << f.frame << ": " << f.reason << "]";
     if (const std::size_t n = run.translation_unobservable_frames(); n > 0)
@@ -270,7 +256,7 @@ void run_command(Context& context, const RunCommandOptions& o) {
     if (!far) throw InvalidArgument("unknown --far-stereo '" + o.far_observations + "' (auto, mono, stereo)");
     config.far_observations = *far;
     config.belief = o.belief;
-    config.detector = o.detector_config;
+    config.detector = o.detector.config;
     config.validate();
     check_output(o.out, "--out");
     if (!o.figure_out.empty()) check_output(o.figure_out, "--figure-out");
@@ -364,29 +350,9 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
     cmd->add_flag("--belief-overrule{false}", bc.keep_frame_refusals,
                   "Let the beliefs take back refusals of the classifier too (better labels, a worse pose: "
                   "docs/belief.md); default: they only add refusals");
-    auto& dc = o->detector_config;
-    cmd->add_option("--detector", o->detector, "Boxes: ideal (the labels) or noisy (seeded detector noise + SORT tracker)")
-        ->check(CLI::IsMember({"ideal", "noisy"}))
-        ->capture_default_str();
-    const std::vector<CLI::Option*> noise_options{
-        cmd->add_option("--detector-seed", dc.seed, "Seed of the detector noise (with --detector noisy)")->capture_default_str(),
-        cmd->add_option("--detector-miss", dc.noise.miss_rate, "Probability a true box is missed (with --detector noisy)")
-            ->check(CLI::Range(0.0, 1.0))
-            ->capture_default_str(),
-        cmd->add_option("--detector-jitter-px", dc.noise.jitter_px,
-                        "Sd of a detected box centre per axis, px (with --detector noisy)")
-            ->check(finite_non_negative())
-            ->capture_default_str(),
-        cmd->add_option("--detector-false-positives", dc.noise.false_positive_rate,
-                        "Expected false positives per frame per true box of the frame (with --detector noisy)")
-            ->check(CLI::Range(0.0, 10.0))
-            ->capture_default_str()};
-    cmd->callback([&context, o, noise_options] {
-        o->detector_config.kind = *parse_detector_kind(o->detector);
-        if (o->detector_config.kind == DetectorKind::Ideal)
-            for (const CLI::Option* option : noise_options)
-                if (option->count() > 0)
-                    throw InvalidArgument(option->get_name() + " sets the detector noise: it needs --detector noisy");
+    o->detector.add(cmd, "seeded detector noise + SORT tracker");
+    cmd->callback([&context, o] {
+        o->detector.resolve();
         run_command(context, *o);
     });
 }};

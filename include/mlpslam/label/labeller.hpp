@@ -10,6 +10,7 @@
 #include <mlpslam/error.hpp>
 #include <mlpslam/io/labelled_csv.hpp>
 #include <mlpslam/kitti/raw.hpp>
+#include <mlpslam/label/detected_labels.hpp>
 #include <mlpslam/label/geometry.hpp>
 #include <mlpslam/label/objects.hpp>
 #include <mlpslam/opencv/image.hpp>
@@ -37,6 +38,9 @@ struct LabelBuildConfig {
     LabelMarginConfig margin;             ///< the depth-dependent box margin
     opencv::OrbFrontendConfig frontend;   ///< ORB extraction and matching
     ErrorFeatureConfig errors;            ///< e_I, e_D, e_Re settings (default: the core's)
+    /// Whose boxes decide which rows exist and how they group: Ideal (default) the ground truth's;
+    /// Noisy the detector stand-in's (label/detected_labels.hpp), the labels staying the truth.
+    DetectorStandInConfig detector;
 };
 
 /// Counts of one object track.
@@ -69,6 +73,7 @@ struct LabelSummary {
     std::size_t dynamic_observable = 0;  ///< dynamic, motion_px >= 1 and not ambiguous
     std::map<int, ObjectLabelCounts> objects;  ///< by track id (tracks with at least one row)
     std::vector<double> extraction_ms, stereo_ms, temporal_ms;  ///< frontend timings per frame / per pair
+    DetectorStandInStats detector;  ///< the stand-in's counts (Noisy only)
 };
 
 /// The dataset and its summary.
@@ -188,6 +193,7 @@ template <class LoadImages, class RelativeMotion, class LabelFn>
                 extras[4] = g.in_object ? "1" : "0";
                 ds.append(p, extras);
                 ObjectLabelCounts& oc = s.objects[g.track_id];
+                if (oc.track_id < 0) oc.track_id = g.track_id, oc.object_class = g.object_class;  // a detector's track
                 ++s.rows;
                 if (g.label == kDynamicClass) {
                     ++s.dynamic, ++oc.dynamic;
@@ -218,8 +224,13 @@ template <class LoadImages, class RelativeMotion, class LabelFn>
     config.margin.validate();
     if (objects.by_frame.size() != drive.size())
         throw InvalidArgument("label: the objects were built for another drive (frame counts differ)");
-    std::vector<ObjectLabelCounts> tracks;
+    config.detector.validate();
+    const bool detected = config.detector.kind == DetectorKind::Noisy;
+    DetectedSequence detections;
+    if (detected) detections = detect_objects(objects.by_frame, drive.camera(), config.detector);
+    std::vector<ObjectLabelCounts> tracks;  // none when detected: the per-object counts are by detector track
     for (const auto& t : objects.tracks) {
+        if (detected) break;
         ObjectLabelCounts oc;
         oc.track_id = t.track_id;
         oc.object_class = t.object_class;
@@ -227,13 +238,17 @@ template <class LoadImages, class RelativeMotion, class LabelFn>
         oc.median_speed_mps = t.median_speed_mps;
         tracks.push_back(oc);
     }
-    return build_labelled_pairs(
+    LabelledDrive out = build_labelled_pairs(
         drive.size(), drive.camera(), drive.drive, tracks, config, [&](std::size_t t) { return opencv::read_stereo_pair(drive.image_files(t)); },
         [&](std::size_t a, std::size_t b) { return drive.relative_motion(a, b); },
         [&](std::size_t t0, std::size_t t, const RigidMotion& motion, const Correspondence& c) {
-            return label_correspondence(drive.camera(), motion, objects.by_frame[t0], objects.by_frame[t], c, config.margin);
+            const GeometricLabel g =
+                label_correspondence(drive.camera(), motion, objects.by_frame[t0], objects.by_frame[t], c, config.margin);
+            return detected ? label_in_detections(g, c, detections.boxes[t]) : g;
         },
         progress);
+    out.summary.detector = detections.stats;
+    return out;
 }
 
 }  // namespace mlpslam::label

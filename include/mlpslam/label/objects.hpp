@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <span>
 #include <vector>
@@ -66,6 +67,19 @@ struct DriveObjects {
     /// The box of `track_id` in `frame`, or nullptr.
     [[nodiscard]] const FrameObject* find(std::size_t frame, int track_id) const noexcept;
 };
+
+/// The boxes a detector would report for the tracklets of one frame: every object of a
+/// potentially dynamic class whose projected box is in the image.
+inline void boxes_from_objects(const std::vector<FrameObject>& objects, std::vector<ObjectBox>& boxes,
+                               std::vector<std::uint8_t>& moving) {
+    boxes.clear();
+    moving.clear();
+    for (const auto& o : objects) {
+        if (!o.in_image || !is_potentially_dynamic(o.object_class)) continue;
+        boxes.push_back(ObjectBox{o.object_class, o.track_id, 1.0f, o.box_2d});
+        moving.push_back(o.moving ? 1 : 0);
+    }
+}
 
 /// The object of track `track_id` among `objects`, or nullptr.
 [[nodiscard]] inline const FrameObject* find_track(std::span<const FrameObject> objects, int track_id) noexcept {

@@ -31,12 +31,29 @@ struct BoxDepthStats {
     bool filtered = false;         ///< valid_depths >= n_min and the box is valid: the rule was applied
 };
 
+/// The box a point at (u, v) belongs to: among the valid boxes containing it, the one with the
+/// smallest area (ties: the lower index), the usual front-most object in street scenes; -1 when
+/// no valid box holds it. DepthFilter's assignment, and what a labeller that groups rows by
+/// detected boxes (label/detected_labels.hpp) uses so that its groups are the pipeline's.
+[[nodiscard]] inline int box_at(float u, float v, std::span<const ObjectBox> boxes) noexcept {
+    int best = -1;
+    float best_area = 0.0f;
+    for (std::size_t b = 0; b < boxes.size(); ++b) {
+        if (!boxes[b].box.is_valid() || !boxes[b].box.contains(u, v)) continue;
+        const float area = boxes[b].box.area();
+        if (best < 0 || area < best_area) {
+            best = static_cast<int>(b);
+            best_area = area;
+        }
+    }
+    return best;
+}
+
 /// The DFM rule, one pass over the points and one over the boxes.
 ///
-/// Assignment: a point belongs to the box containing its current pixel (u2, v2). A point inside
-/// several boxes goes to the one with the smallest area (ties: the lower index), the usual
-/// front-most object in street scenes; it counts towards that box's statistics only. Boxes that
-/// are not valid (non-finite, empty) get no points. The depth used is depth1_m, the depth the
+/// Assignment (box_at): a point belongs to the box containing its current pixel (u2, v2); inside
+/// several, to the smallest; it counts towards that box's statistics only. Boxes that are not
+/// valid (non-finite, empty) get no points. The depth used is depth1_m, the depth the
 /// error features are computed with.
 ///
 /// Labels: Outside for points in no box, Background for |z - mu| > eta * sigma in a box with at
@@ -67,7 +84,7 @@ public:
         for (std::size_t b = 0; b < boxes.size(); ++b) valid_box_[b] = boxes[b].box.is_valid();
 
         for (std::size_t i = 0; i < n; ++i) {
-            const int b = assign(points[i].u2, points[i].v2, boxes);
+            const int b = box_at(points[i].u2, points[i].v2, boxes);
             box_of_point[i] = b;
             if (b < 0) continue;
             auto& s = stats_[static_cast<std::size_t>(b)];
@@ -122,20 +139,6 @@ private:
             m2 += d * (x - mean);
         }
     };
-
-    [[nodiscard]] int assign(float u, float v, std::span<const ObjectBox> boxes) const noexcept {
-        int best = -1;
-        float best_area = 0.0f;
-        for (std::size_t b = 0; b < boxes.size(); ++b) {
-            if (!valid_box_[b] || !boxes[b].box.contains(u, v)) continue;
-            const float area = boxes[b].box.area();
-            if (best < 0 || area < best_area) {
-                best = static_cast<int>(b);
-                best_area = area;
-            }
-        }
-        return best;
-    }
 
     DepthFilterConfig config_;
     std::vector<BoxDepthStats> stats_;

@@ -79,19 +79,6 @@ struct StereoSequence {
     }
 };
 
-/// The boxes a detector would report for the tracklets of one frame: every object of a
-/// potentially dynamic class whose projected box is in the image.
-inline void boxes_from_objects(const std::vector<label::FrameObject>& objects, std::vector<ObjectBox>& boxes,
-                               std::vector<std::uint8_t>& moving) {
-    boxes.clear();
-    moving.clear();
-    for (const auto& o : objects) {
-        if (!o.in_image || !is_potentially_dynamic(o.object_class)) continue;
-        boxes.push_back(ObjectBox{o.object_class, o.track_id, 1.0f, o.box_2d});
-        moving.push_back(o.moving ? 1 : 0);
-    }
-}
-
 /// A KITTI raw drive; with `with_objects`, its tracklets become the boxes (ground truth: ideal
 /// detections) and the 3-D objects are kept for scoring.
 /// @throws DataError from the loaders.
@@ -109,7 +96,7 @@ inline void boxes_from_objects(const std::vector<label::FrameObject>& objects, s
         s.objects = label::load_drive_objects(d);
         s.boxes.resize(d.size());
         s.box_is_moving.resize(d.size());
-        for (std::size_t t = 0; t < d.size(); ++t) boxes_from_objects(s.objects->by_frame[t], s.boxes[t], s.box_is_moving[t]);
+        for (std::size_t t = 0; t < d.size(); ++t) label::boxes_from_objects(s.objects->by_frame[t], s.boxes[t], s.box_is_moving[t]);
     }
     return s;
 }
@@ -139,7 +126,7 @@ inline void boxes_from_objects(const std::vector<label::FrameObject>& objects, s
         const label::SimulatedObjects objects = label::simulated_objects(kitti::read_tracking_labels(label_path), o);
         s.boxes.resize(o.size());
         s.box_is_moving.resize(o.size());
-        for (std::size_t t = 0; t < o.size(); ++t) boxes_from_objects(objects.by_frame[t], s.boxes[t], s.box_is_moving[t]);
+        for (std::size_t t = 0; t < o.size(); ++t) label::boxes_from_objects(objects.by_frame[t], s.boxes[t], s.box_is_moving[t]);
         if (s.has_ground_truth()) {
             label::DriveObjects d;
             d.by_frame = objects.by_frame;
