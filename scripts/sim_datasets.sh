@@ -2,12 +2,18 @@
 # sequences both use, and how they are rendered and labelled. Training and test sequences of every
 # scenario have distinct seeds; no test seed is ever a training seed.
 #
-#   sim_generate BIN DIR [train|test]   renders and labels every sequence (or those of one role)
-#                          into DIR (DIR/csv/<name>.csv, the label counts in <name>.label.json);
-#                          a CSV that already exists is kept (delete DIR to start again)
-#   sim_csvs train|test    the CSVs of one role, comma-separated (one pooled source)
+#   sim_generate BIN DIR [ROLE]   renders and labels every sequence of ROLE (train, test,
+#                          train_noisy, test_noisy; default train and test) into DIR
+#                          (DIR/csv/<name>.csv, the label counts in <name>.label.json); a CSV
+#                          that already exists is kept (delete DIR to start again)
+#   sim_csvs ROLE DIR      the CSVs of one role, comma-separated (one pooled source)
+#
+# The *_noisy roles are labelled with the detector stand-in's boxes (`label --detector noisy
+# --detector-seed S`, the fifth field): the same truth, the rows and groups a detector gives
+# (label/detected_labels.hpp). Their streets have seeds of their own, so no row has a twin with
+# ideal boxes in another role.
 
-# name scenario seed frames
+# name scenario seed frames [detector-seed]
 sim_train_sequences=(
   "train_parked parked 11 160"
   "train_highway highway 12 160"
@@ -20,29 +26,51 @@ sim_test_sequences=(
   "test_junction junction 23 100"
   "test_static static 24 100"
 )
+sim_train_noisy_sequences=(
+  "train_noisy_parked parked 15 160 115"
+  "train_noisy_highway highway 16 160 116"
+  "train_noisy_junction junction 17 160 117"
+  "train_noisy_static static 18 160 118"
+)
+sim_test_noisy_sequences=(
+  "test_noisy_parked parked 25 100 125"
+  "test_noisy_highway highway 26 100 126"
+  "test_noisy_junction junction 27 100 127"
+  "test_noisy_static static 28 100 128"
+)
+
+sim_sequences_of() {  # role -> the lines of that role on stdout
+  case "$1" in
+    train) printf '%s\n' "${sim_train_sequences[@]}" ;;
+    test) printf '%s\n' "${sim_test_sequences[@]}" ;;
+    train_noisy) printf '%s\n' "${sim_train_noisy_sequences[@]}" ;;
+    test_noisy) printf '%s\n' "${sim_test_noisy_sequences[@]}" ;;
+    all) sim_sequences_of train; sim_sequences_of test ;;
+    *) echo "sim_datasets.sh: unknown role $1 (train, test, train_noisy, test_noisy)" >&2; return 2 ;;
+  esac
+}
 
 sim_generate() {  # bin dir [role]
-  local bin=$1 dir=$2 role=${3:-all} line name scenario seed frames seqs=()
-  [[ $role == test ]] || seqs+=("${sim_train_sequences[@]}")
-  [[ $role == train ]] || seqs+=("${sim_test_sequences[@]}")
+  local bin=$1 dir=$2 role=${3:-all} lines line name scenario seed frames detector detector_flags
+  lines=$(sim_sequences_of "$role")
   mkdir -p "$dir/csv"
-  for line in "${seqs[@]}"; do
-    read -r name scenario seed frames <<<"$line"
+  while read -r name scenario seed frames detector; do
     [[ -s "$dir/csv/$name.csv" ]] && continue
-    echo "== simulate and label $name ($scenario, seed $seed, $frames frames)" >&2
+    detector_flags=()
+    [[ -n $detector ]] && detector_flags=(--detector noisy --detector-seed "$detector")
+    echo "== simulate and label $name ($scenario, seed $seed, $frames frames${detector:+, noisy boxes seed $detector})" >&2
     "$bin" --quiet simulate --out "$dir/tree" --seq "$name" --scenario "$scenario" --frames "$frames" --seed "$seed" >/dev/null
-    "$bin" --quiet label --kitti-odom "$dir/tree" --seq "$name" --out "$dir/csv/$name.csv" --json > "$dir/csv/$name.label.json"
+    "$bin" --quiet label --kitti-odom "$dir/tree" --seq "$name" "${detector_flags[@]}" --out "$dir/csv/$name.csv" --json > "$dir/csv/$name.label.json"
     rm -rf "$dir/tree/sequences/$name" "$dir/tree/poses/$name.txt"
-  done
+  done <<<"$lines"
 }
 
 sim_csvs() {  # role dir
-  local role=$1 dir=$2 line name list=() seqs
-  if [[ $role == train ]]; then seqs=("${sim_train_sequences[@]}"); else seqs=("${sim_test_sequences[@]}"); fi
-  for line in "${seqs[@]}"; do
-    read -r name _ <<<"$line"
+  local role=$1 dir=$2 lines name list=()
+  lines=$(sim_sequences_of "$role")
+  while read -r name _; do
     list+=("$dir/csv/$name.csv")
-  done
+  done <<<"$lines"
   local IFS=,
   echo "${list[*]}"
 }

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Rebuilds data/models/default.txt, the model `mlpslam run` and `mlpslam demo` use when no
 # --model is given (embedded in the program at build time), bit for bit: renders and labels the
-# four simulated training sequences of scripts/sim_datasets.sh (fixed seeds; never the test
-# sequences) into build/default_model_data/, then trains mlp+ with fixed seeds on their training
-# part and on the real drive's K = 1 training split (each source split on its own, seed 1, the
-# Table 1 filters; the real test split is never trained on). The recipe and its reasons are in
-# data/README.md. Needs a built release tree; about 5 minutes on 2 cores.
+# eight simulated training sequences of scripts/sim_datasets.sh (fixed seeds; never the test
+# sequences), four with ideal boxes and four with the detector stand-in's (`label --detector
+# noisy`), into build/default_model_data/, then trains mlp+ with fixed seeds on their training
+# part (one pooled source) and on the real drive's K = 1 training split (each source split on its
+# own, seed 1, the Table 1 filters; the real test split is never trained on). The recipe and its
+# reasons are in data/README.md. Needs a built release tree; about 10 minutes on 2 cores.
 #
 #   bash scripts/train_default_model.sh [OUT]     (OUT defaults to data/models/default.txt)
 set -euo pipefail
@@ -16,8 +17,9 @@ out=${1:-data/models/default.txt}
 data=build/default_model_data
 rm -rf "$data"
 sim_generate "$bin" "$data" train
+sim_generate "$bin" "$data" train_noisy
 "$bin" --quiet train \
-  --data "$(sim_csvs train "$data")" \
+  --data "$(sim_csvs train "$data"),$(sim_csvs train_noisy "$data")" \
   --data data/kitti_raw_2011_09_26_0001_k1.csv \
   --drop-ambiguous --min-motion-px 1 --seed 1 \
   --context-features depth_z,depth_robust_z,box_u,box_v,depth_m,group_size \
