@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """The default model against the detector stand-in's boxes (docs/detection.md "A model trained
 on detected boxes"). First, per street of the suite, the median (min-max) ATE of `full` with ideal
-boxes (the suite's run, docs/data/suite/) and of every variant of scripts/measure_detector_model.sh,
-beside the suite's `none`, the drive's noisy variants over its starts x detector seeds. Then every
+boxes (the suite's run, docs/data/suite/), of the shipped model with noisy boxes (THRESHOLD_RUNS)
+and of every variant of scripts/measure_detector_model.sh, beside the suite's `none`, the drive's noisy variants over its starts x detector seeds. Then every
 variant on the real drive alone, its detector seeds pooled (VARIANT.json is seed 1, VARIANT_seedS.json seed S), beside the suite's ideal-box
 runs (docs/data/suite/), median (min-max) ATE over start frames x seeds, the median live F1 over
 observable candidates and the static-point loss.
@@ -48,8 +48,9 @@ def summary(values, pct=False):
     return f"{s * statistics.median(v):.3f} ({s * min(v):.3f}-{s * max(v):.3f})" if not pct else f"{s * statistics.median(v):.1f} %"
 
 
-SUITE_COLUMNS = [("full, ideal boxes: new", "suite", "full"), ("before", "runs", "full_before"),
-                 ("full, noisy boxes: new", "runs", "full_noisy"), ("before", "runs", "full_before_noisy"),
+SUITE_COLUMNS = [("full, ideal boxes: shipped", "suite", "full"), ("before", "runs", "full_before"),
+                 ("full, noisy boxes: shipped", "threshold", "full_t0.6_noisy"),
+                 ("retrained at t = 0.5", "runs", "full_noisy"), ("before", "runs", "full_before_noisy"),
                  ("boxdrop, noisy", "runs", "boxdrop_noisy"), ("none", "suite", "none")]
 
 
@@ -66,7 +67,7 @@ def suite_table(a):
         reps = sorted(os.listdir(os.path.join(a.runs, n)), key=int)
         row = [n if n != DRIVE else "the drive (noisy: 5 starts x 3 detector seeds)"]
         for _, where, variant in SUITE_COLUMNS:
-            base = a.suite if where == "suite" else a.runs
+            base = {"suite": a.suite, "runs": a.runs, "threshold": a.threshold_runs}[where]
             seeds = ["", "_seed2", "_seed3"] if n == DRIVE and "noisy" in variant else [""]
             row.append(summary([ate(os.path.join(base, n, r, variant + s + ".json")) for r in reps for s in seeds]))
         print("| " + " | ".join(row) + " |")
@@ -77,6 +78,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", default="docs/data/detector_model")
     ap.add_argument("--suite", default="docs/data/suite")
+    ap.add_argument("--threshold-runs", default="docs/data/threshold/test",
+                    help="the shipped model's noisy runs (full_t0.6_noisy, docs/mlp.md's operating point)")
     ap.add_argument("--json", help="write the numbers here")
     a = ap.parse_args()
     root = os.path.join(a.runs, DRIVE)

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Runs `mlpslam run` with each VARIANT's flags on every scenario and seed of data/suites/default.txt
-# and on the real drive at start frames 0-4, one `mlpslam run --threads 1 --json` each, N at a
-# time, into OUT/NAME/REPLICATE/VARIANT.json (the suite's layout, so the suite's own runs in
-# docs/data/suite/ are the baseline beside them). A run whose JSON exists is not done again.
+# Runs `mlpslam run` with each VARIANT's flags on every scenario and seed of a suite file
+# (data/suites/default.txt unless --suite) and on its real drive at its start frames, one
+# `mlpslam run --threads 1 --json` each, N at a time, into OUT/NAME/REPLICATE/VARIANT.json (the
+# suite's layout, so the suite's own runs in docs/data/suite/ are the baseline beside them). A run
+# whose JSON exists is not done again.
 #
-#   bash scripts/measure_variants.sh --out DIR [--jobs N] VARIANT=FLAGS [VARIANT=FLAGS ...]
+#   bash scripts/measure_variants.sh --out DIR [--jobs N] [--suite FILE] VARIANT=FLAGS [VARIANT=FLAGS ...]
 #
 # FLAGS are `mlpslam run` flags and name the mode (e.g. "none_mono=--mode none --far-stereo mono").
 # The simulated sequences must exist (bash scripts/bench_suite.sh makes them in build/suite/data).
@@ -14,11 +15,13 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 out=""
 jobs=2
+suite=data/suites/default.txt
 variants=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --out) out="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
+    --suite) suite="$2"; shift 2 ;;
     *=*) variants+=("$1"); shift ;;
     *) echo "measure_variants.sh: unknown argument $1" >&2; exit 2 ;;
   esac
@@ -27,20 +30,32 @@ done
 [[ ${#variants[@]} -gt 0 ]] || { echo "measure_variants.sh: give at least one VARIANT=FLAGS" >&2; exit 2; }
 bin=build/release/bin/mlpslam
 data=build/suite/data
-raw=../shared/data/kitti_raw/2011_09_26
-drive=2011_09_26_drive_0001_sync
 [[ -x $bin ]] || { echo "measure_variants.sh: $bin not built (cmake --build --preset release)" >&2; exit 1; }
-[[ -d $raw/$drive ]] || { echo "measure_variants.sh: the drive is not at $raw/$drive" >&2; exit 1; }
+[[ -f $suite ]] || { echo "measure_variants.sh: no suite file $suite" >&2; exit 2; }
 traj=build/variants/trajectories
 mkdir -p "$traj"
 jobs_file=$(mktemp)
 trap 'rm -f "$jobs_file"' EXIT
 while read -r kind name seeds frames _; do
+  if [[ $kind == drive ]]; then  # drive DATE_DIR DRIVE FIRSTS PURPOSE
+    raw=../shared/data/kitti_raw/$name drive=$seeds
+    [[ -d $raw/$drive ]] || { echo "measure_variants.sh: the drive is not at $raw/$drive" >&2; exit 1; }
+    IFS=- read -r lo hi <<<"$frames"
+    for first in $(seq "$lo" "${hi:-$lo}"); do
+      for v in "${variants[@]}"; do
+        vname=${v%%=*}; flags=${v#*=}
+        json=$out/$drive/$first/$vname.json
+        [[ -s $json ]] && continue
+        echo "mkdir -p $out/$drive/$first && $bin --quiet run --threads 1 --kitti-raw $raw --drive $drive --first $first $flags --json --out $traj/drive-$first-$vname.txt > $json.tmp && mv $json.tmp $json" >>"$jobs_file"
+      done
+    done
+    continue
+  fi
   [[ $kind == scenario ]] || continue
   IFS=- read -r lo hi <<<"$seeds"
-  for s in $(seq "$lo" "$hi"); do
+  for s in $(seq "$lo" "${hi:-$lo}"); do
     seqdir=$data/${name}_s${s}_f${frames}
-    [[ -d $seqdir ]] || { echo "measure_variants.sh: $seqdir missing (run scripts/bench_suite.sh first)" >&2; exit 1; }
+    [[ -d $seqdir ]] || { echo "measure_variants.sh: $seqdir missing (run scripts/bench_suite.sh --suite $suite first)" >&2; exit 1; }
     for v in "${variants[@]}"; do
       vname=${v%%=*}; flags=${v#*=}
       json=$out/$name/$s/$vname.json
@@ -48,15 +63,7 @@ while read -r kind name seeds frames _; do
       echo "mkdir -p $out/$name/$s && $bin --quiet run --threads 1 --kitti-odom $seqdir --seq 00 $flags --json --out $traj/$name-$s-$vname.txt > $json.tmp && mv $json.tmp $json" >>"$jobs_file"
     done
   done
-done < data/suites/default.txt
-for first in 0 1 2 3 4; do
-  for v in "${variants[@]}"; do
-    vname=${v%%=*}; flags=${v#*=}
-    json=$out/$drive/$first/$vname.json
-    [[ -s $json ]] && continue
-    echo "mkdir -p $out/$drive/$first && $bin --quiet run --threads 1 --kitti-raw $raw --drive $drive --first $first $flags --json --out $traj/drive-$first-$vname.txt > $json.tmp && mv $json.tmp $json" >>"$jobs_file"
-  done
-done
+done < "$suite"
 total=$(wc -l <"$jobs_file")
 echo "measure_variants.sh: $total runs, $jobs at a time" >&2
 start=$SECONDS

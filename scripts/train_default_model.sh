@@ -18,9 +18,21 @@ data=build/default_model_data
 rm -rf "$data"
 sim_generate "$bin" "$data" train
 sim_generate "$bin" "$data" train_noisy
+# The decision threshold chosen for the pose on the suite's training streets by
+# scripts/choose_threshold.sh (docs/data/threshold/choice.json: 0.6, median ATE / none 0.903
+# against 0.968 at 0.5); stored in the model with the temperature fitted on the validation parts
+# (`mlpslam calibrate`). Empty: the argmax (0.5), the model written as trained.
+threshold="0.6"
 "$bin" --quiet train \
   --data "$(sim_csvs train "$data"),$(sim_csvs train_noisy "$data")" \
   --data data/kitti_raw_2011_09_26_0001_k1.csv \
   --drop-ambiguous --min-motion-px 1 --seed 1 \
   --context-features depth_z,depth_robust_z,box_u,box_v,depth_m,group_size \
-  --out "$out" --curves "$data/default.curves.csv" --json
+  --out "$data/trained.txt" --curves "$data/default.curves.csv" --json
+if [[ -z $threshold ]]; then
+  cp "$data/trained.txt" "$out.tmp" && mv "$out.tmp" "$out"
+else
+  "$bin" --quiet calibrate --model "$data/trained.txt" \
+    --data "$(sim_csvs train "$data"),$(sim_csvs train_noisy "$data")" --data data/kitti_raw_2011_09_26_0001_k1.csv \
+    --drop-ambiguous --min-motion-px 1 --seed 1 --threshold "$threshold" --out "$out"
+fi

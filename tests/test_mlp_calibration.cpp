@@ -142,15 +142,23 @@ TEST_CASE("fit_temperature and calibration_stats refuse sets they cannot use", "
 }
 
 TEST_CASE("MLP weights file: an operating point is version 3, without one version 2 as before", "[mlp][io][calibration]") {
-    // the committed models (written by this library before version 3) are written back byte for byte
+    // the committed models are written back byte for byte: the two Table 1 models (version 2, no
+    // operating point) and the default model (version 3: the temperature and the threshold chosen
+    // for the pose by scripts/choose_threshold.sh)
     for (const char* name : {"default.txt", "mlp_kitti_0001_k1.txt", "mlp_plus_kitti_0001_k1.txt"}) {
         const auto path = std::filesystem::path(MLPSLAM_SOURCE_DIR) / "data" / "models" / name;
         std::ifstream in(path, std::ios::binary);
         const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
         INFO(path.string());
         const MlpModel m = load_mlp(path);
-        CHECK_FALSE(m.temperature.has_value());
-        CHECK_FALSE(m.threshold.has_value());
+        const bool with_operating_point = std::string(name) == "default.txt";
+        CHECK(m.temperature.has_value() == with_operating_point);
+        CHECK(m.threshold.has_value() == with_operating_point);
+        if (with_operating_point) {
+            CHECK(*m.threshold == 0.6f);
+            CHECK(*m.temperature > 1.0f);
+            CHECK_THAT(bytes, Catch::StartsWith("mlpslam-mlp 3\n"));
+        }
         CHECK(test::weights_text(m) == bytes);
     }
     const MlpModel plain = test::random_mlp({3, 4, 2}, 5);
