@@ -10,34 +10,15 @@ observable candidates and the static-point loss.
     python3 scripts/detector_model_table.py [--runs docs/data/detector_model] [--suite docs/data/suite] [--json OUT]
 """
 import argparse
-import json
 import os
 import re
 import statistics
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from belief_table import f1, load, loss, write_json  # noqa: E402  (one reader of run JSONs)
+
 DRIVE = "2011_09_26_drive_0001_sync"
-
-
-def load(path):
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except (OSError, json.JSONDecodeError):
-        return None
-
-
-def loss(j):
-    b = j.get("live_labels", {}).get("in_box")
-    if not b:
-        return None
-    statics = b["fp"] + b["tn"]
-    return b["fp"] / statics if statics else 0.0
-
-
-def f1(j):
-    o = j.get("live_labels", {}).get("observable")
-    return o["f1"] if o else None
 
 
 def summary(values, pct=False):
@@ -104,10 +85,7 @@ def main():
         print(f"| {v} | {len(js)} | {summary(ate)} | {summary([f1(j) for j in js], True)} | {summary([loss(j) for j in js], True)} |")
         out[v] = {"ate_rmse_m": ate, "f1": [f1(j) for j in js], "static_point_loss": [loss(j) for j in js]}
     if a.json:
-        tmp = a.json + ".tmp"
-        with open(tmp, "w") as f:
-            json.dump(out, f, indent=1)
-        os.replace(tmp, a.json)
+        write_json(a.json, out)
 
 
 if __name__ == "__main__":

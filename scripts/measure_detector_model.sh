@@ -39,29 +39,15 @@ bash scripts/measure_variants.sh --out "$out" --jobs "$jobs" \
 # the noise taken apart on the drive, `full` with one kind of noise at a time at seeds 1-3:
 # misses only, box jitter only, false positives only (the 5 % scale jitter and the 2 % class
 # confusion stay in all three)
-bin=build/release/bin/mlpslam
-raw=../shared/data/kitti_raw/2011_09_26
-drive=2011_09_26_drive_0001_sync
-jobs_file=$(mktemp)
-trap 'rm -f "$jobs_file"' EXIT
-for first in 0 1 2 3 4; do
-  for seed in 2 3; do
-    for v in "full_noisy=--mode full" "full_before_noisy=--mode full --model $old" "boxdrop_noisy=--mode boxdrop"; do
-      vname=${v%%=*}_seed$seed; flags="${v#*=} --detector noisy --detector-seed $seed"
-      json=$out/$drive/$first/$vname.json
-      [[ -s $json ]] && continue
-      echo "mkdir -p $out/$drive/$first && $bin --quiet run --threads 1 --kitti-raw $raw --drive $drive --first $first $flags --json --out build/variants/trajectories/drive-$first-$vname.txt > $json.tmp && mv $json.tmp $json" >>"$jobs_file"
-    done
-  done
-  for seed in 1 2 3; do
-    for v in "misses=--detector-jitter-px 0 --detector-false-positives 0" "jitter=--detector-miss 0 --detector-false-positives 0" \
-             "false_positives=--detector-miss 0 --detector-jitter-px 0"; do
-      vname=full_noisy_${v%%=*}_seed$seed; flags="--mode full --detector noisy --detector-seed $seed ${v#*=}"
-      json=$out/$drive/$first/$vname.json
-      [[ -s $json ]] && continue
-      echo "mkdir -p $out/$drive/$first && $bin --quiet run --threads 1 --kitti-raw $raw --drive $drive --first $first $flags --json --out build/variants/trajectories/drive-$first-$vname.txt > $json.tmp && mv $json.tmp $json" >>"$jobs_file"
-    done
-  done
+drive_variants=()
+for seed in 2 3; do
+  drive_variants+=("full_noisy_seed$seed=--mode full --detector noisy --detector-seed $seed"
+    "full_before_noisy_seed$seed=--mode full --model $old --detector noisy --detector-seed $seed"
+    "boxdrop_noisy_seed$seed=--mode boxdrop --detector noisy --detector-seed $seed")
 done
-echo "measure_detector_model.sh: $(wc -l <"$jobs_file") more drive runs" >&2
-xargs -P "$jobs" -I{} sh -c "{}" <"$jobs_file"
+for seed in 1 2 3; do
+  drive_variants+=("full_noisy_misses_seed$seed=--mode full --detector noisy --detector-seed $seed --detector-jitter-px 0 --detector-false-positives 0"
+    "full_noisy_jitter_seed$seed=--mode full --detector noisy --detector-seed $seed --detector-miss 0 --detector-false-positives 0"
+    "full_noisy_false_positives_seed$seed=--mode full --detector noisy --detector-seed $seed --detector-miss 0 --detector-jitter-px 0")
+done
+bash scripts/measure_variants.sh --suite data/suites/drive.txt --out "$out" --jobs "$jobs" "${drive_variants[@]}"

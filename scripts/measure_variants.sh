@@ -36,18 +36,20 @@ traj=build/variants/trajectories
 mkdir -p "$traj"
 jobs_file=$(mktemp)
 trap 'rm -f "$jobs_file"' EXIT
+queue() {  # NAME REPLICATE TAG VARIANT INPUT_FLAGS...: the variant's run, unless its JSON exists
+  local name=$1 rep=$2 tag=$3 v=$4 vname flags json
+  shift 4
+  vname=${v%%=*} flags=${v#*=} json=$out/$name/$rep/$vname.json
+  [[ -s $json ]] && return 0
+  echo "mkdir -p $out/$name/$rep && $bin --quiet run --threads 1 $* $flags --json --out $traj/$tag-$rep-$vname.txt > $json.tmp && mv $json.tmp $json" >>"$jobs_file"
+}
 while read -r kind name seeds frames _; do
   if [[ $kind == drive ]]; then  # drive DATE_DIR DRIVE FIRSTS PURPOSE
     raw=../shared/data/kitti_raw/$name drive=$seeds
     [[ -d $raw/$drive ]] || { echo "measure_variants.sh: the drive is not at $raw/$drive" >&2; exit 1; }
     IFS=- read -r lo hi <<<"$frames"
     for first in $(seq "$lo" "${hi:-$lo}"); do
-      for v in "${variants[@]}"; do
-        vname=${v%%=*}; flags=${v#*=}
-        json=$out/$drive/$first/$vname.json
-        [[ -s $json ]] && continue
-        echo "mkdir -p $out/$drive/$first && $bin --quiet run --threads 1 --kitti-raw $raw --drive $drive --first $first $flags --json --out $traj/drive-$first-$vname.txt > $json.tmp && mv $json.tmp $json" >>"$jobs_file"
-      done
+      for v in "${variants[@]}"; do queue "$drive" "$first" drive "$v" --kitti-raw "$raw" --drive "$drive" --first "$first"; done
     done
     continue
   fi
@@ -56,12 +58,7 @@ while read -r kind name seeds frames _; do
   for s in $(seq "$lo" "${hi:-$lo}"); do
     seqdir=$data/${name}_s${s}_f${frames}
     [[ -d $seqdir ]] || { echo "measure_variants.sh: $seqdir missing (run scripts/bench_suite.sh --suite $suite first)" >&2; exit 1; }
-    for v in "${variants[@]}"; do
-      vname=${v%%=*}; flags=${v#*=}
-      json=$out/$name/$s/$vname.json
-      [[ -s $json ]] && continue
-      echo "mkdir -p $out/$name/$s && $bin --quiet run --threads 1 --kitti-odom $seqdir --seq 00 $flags --json --out $traj/$name-$s-$vname.txt > $json.tmp && mv $json.tmp $json" >>"$jobs_file"
-    done
+    for v in "${variants[@]}"; do queue "$name" "$s" "$name" "$v" --kitti-odom "$seqdir" --seq 00; done
   done
 done < "$suite"
 total=$(wc -l <"$jobs_file")

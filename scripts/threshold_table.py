@@ -11,31 +11,12 @@ runs on which T is lower than T = 0.5, the median live F1 over observable candid
 static-point loss. The choice is the T with the lowest median ratio (ties: the one nearer 0.5).
 """
 import argparse
-import json
 import os
 import statistics
 import sys
 
-
-def load(path):
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except (OSError, json.JSONDecodeError):
-        return None
-
-
-def loss(j):
-    b = j.get("live_labels", {}).get("in_box")
-    if not b:
-        return None
-    statics = b["fp"] + b["tn"]
-    return b["fp"] / statics if statics else 0.0
-
-
-def f1(j):
-    o = j.get("live_labels", {}).get("observable")
-    return o["f1"] if o else None
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from belief_table import f1, load, loss, write_json  # noqa: E402  (one reader of run JSONs)
 
 
 def median(values):
@@ -89,10 +70,7 @@ def main():
         print("| " + " | ".join(row) + " |")
     print(f"\nchosen threshold: {table[choice]['threshold']}")
     if a.json:
-        tmp = a.json + ".tmp"
-        with open(tmp, "w") as f:
-            json.dump({"choice": table[choice]["threshold"], "thresholds": table}, f, indent=1)
-        os.replace(tmp, a.json)
+        write_json(a.json, {"choice": table[choice]["threshold"], "thresholds": table})
 
 
 if __name__ == "__main__":
