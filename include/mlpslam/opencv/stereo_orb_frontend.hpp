@@ -25,6 +25,7 @@
 #include <mlpslam/opencv/orb/hamming.hpp>
 #include <mlpslam/opencv/orb/stereo_matcher.hpp>
 #include <mlpslam/opencv/orb/temporal_matcher.hpp>
+#include <mlpslam/opencv/worker_thread.hpp>
 #include <mlpslam/types.hpp>
 
 #include <opencv2/core.hpp>
@@ -32,9 +33,9 @@
 
 #include <chrono>
 #include <exception>
+#include <memory>
 #include <span>
 #include <string>
-#include <thread>
 #include <utility>
 #include <vector>
 
@@ -43,7 +44,8 @@ namespace mlpslam::opencv {
 /// Stereo ORB frontend: ORB-SLAM2-like extraction, stereo matching and frame-to-frame matching.
 /// Not thread-safe to call from several threads (it keeps pyramids and scratch buffers between
 /// calls, so a warmed-up frontend reuses their memory); process() itself extracts the right image
-/// on a second thread (OrbFrontendConfig::parallel_extraction). Links Threads::Threads.
+/// on a second thread (OrbFrontendConfig::parallel_extraction), one that lives as long as the
+/// frontend (opencv/worker_thread.hpp). Links Threads::Threads.
 class StereoOrbFrontend {
 public:
     /// @throws InvalidArgument when the camera or the configuration cannot be used.
@@ -71,29 +73,23 @@ public:
         cv::Mat right_descriptors;
         const cv::Mat& left_gray = to_gray(left, gray_left_);
         const cv::Mat& right_gray = to_gray(right, gray_right_);
-        auto extract_right = [&] {
-            right_extractor_.extract(right_gray, right_pyramid_, right_keypoints_, right_descriptors);
-        };
+        RightJob right_job{this, &right_gray, &right_descriptors};
         if (config_.parallel_extraction) {
-            std::exception_ptr right_error;
-            std::thread right_thread([&] {
-                try {
-                    extract_right();
-                } catch (...) {
-                    right_error = std::current_exception();
-                }
-            });
+            if (!right_worker_) right_worker_ = std::make_unique<WorkerThread>();
+            right_worker_->start(&RightJob::run, &right_job);
             try {
                 extractor_.extract(left_gray, left_pyramid_, frame.keypoints, frame.descriptors);
             } catch (...) {
-                right_thread.join();
+                try {
+                    right_worker_->wait();
+                } catch (...) {  // the left image's error is the one reported
+                }
                 throw;
             }
-            right_thread.join();
-            if (right_error) std::rethrow_exception(right_error);
+            right_worker_->wait();  // rethrows the right image's error
         } else {
             extractor_.extract(left_gray, left_pyramid_, frame.keypoints, frame.descriptors);
-            extract_right();
+            RightJob::run(&right_job);
         }
         const auto t1 = clock::now();
         stereo_.match(frame, left_pyramid_, right_keypoints_, right_descriptors, right_pyramid_);
@@ -151,6 +147,16 @@ public:
     [[nodiscard]] const OrbFrontendConfig& config() const noexcept { return config_; }
 
 private:
+    struct RightJob {  // the right image's extraction, as a job for the worker thread
+        StereoOrbFrontend* self;
+        const cv::Mat* gray;
+        cv::Mat* descriptors;
+        static void run(void* p) {
+            auto* j = static_cast<RightJob*>(p);
+            j->self->right_extractor_.extract(*j->gray, j->self->right_pyramid_, j->self->right_keypoints_, *j->descriptors);
+        }
+    };
+
     static const cv::Mat& to_gray(const cv::Mat& image, cv::Mat& buffer) {
         if (image.type() == CV_8UC1) return image;
         if (image.type() == CV_8UC3) {
@@ -165,6 +171,9 @@ private:
     OrbFrontendConfig config_;
     OrbExtractor extractor_;        ///< the left image's (its scales are the matchers')
     OrbExtractor right_extractor_;  ///< the right image's: its own state, so both can run at once
+    /// Extracts the right image while process() extracts the left (parallel_extraction): started
+    /// on first use and kept, so a frame does not pay for starting a thread.
+    std::unique_ptr<WorkerThread> right_worker_;
     StereoRowMatcher stereo_;
     TemporalMatcher temporal_;
     FrontendTimings timings_;
