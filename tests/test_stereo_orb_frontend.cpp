@@ -407,3 +407,19 @@ TEST_CASE("parallel stereo extraction gives the frame sequential extraction give
         CHECK(cv::norm(a.descriptors, b.descriptors, cv::NORM_HAMMING) == 0);
     }
 }
+
+TEST_CASE("WorkerThread: runs each job once, rethrows its error on wait, keeps working after one", "[frontend][threads]") {
+    mlpslam::opencv::WorkerThread worker;
+    int runs = 0;
+    for (int i = 0; i < 100; ++i) {
+        worker.start([](void* p) { ++*static_cast<int*>(p); }, &runs);
+        worker.wait();
+    }
+    CHECK(runs == 100);
+    worker.start([](void*) { throw mlpslam::InvalidArgument("right image: bad"); }, nullptr);
+    CHECK_THROWS_WITH(worker.wait(), "right image: bad");
+    worker.start([](void* p) { ++*static_cast<int*>(p); }, &runs);
+    CHECK_NOTHROW(worker.wait());
+    CHECK(runs == 101);
+    { mlpslam::opencv::WorkerThread idle; }  // destroyed without a job: joins, no hang
+}
