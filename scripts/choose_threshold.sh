@@ -35,14 +35,13 @@ trained=build/default_model_data/trained.txt
 [[ -s $trained ]] || { echo "choose_threshold.sh: $trained missing (bash scripts/train_default_model.sh first)" >&2; exit 1; }
 source scripts/sim_datasets.sh
 data=build/default_model_data
+mapfile -t split < <(default_model_split "$data")
 bash scripts/bench_suite.sh --suite "$suite" --jobs "$jobs"
 mkdir -p build/threshold/models
 variants=()
 for t in "${thresholds[@]}"; do
   m=build/threshold/models/t$t.txt
-  [[ -s $m ]] || "$bin" --quiet calibrate --model "$trained" \
-    --data "$(sim_csvs train "$data"),$(sim_csvs train_noisy "$data")" --data data/kitti_raw_2011_09_26_0001_k1.csv \
-    --drop-ambiguous --min-motion-px 1 --seed 1 --threshold "$t" --out "$m"
+  [[ -s $m ]] || "$bin" --quiet calibrate --model "$trained" "${split[@]}" --threshold "$t" --out "$m"
   variants+=("t$t=--mode full --model $m")
 done
 bash scripts/measure_variants.sh --suite "$suite" --out build/threshold/runs --jobs "$jobs" "${variants[@]}"

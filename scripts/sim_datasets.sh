@@ -7,6 +7,8 @@
 #                          (DIR/csv/<name>.csv, the label counts in <name>.label.json); a CSV
 #                          that already exists is kept (delete DIR to start again)
 #   sim_csvs ROLE DIR      the CSVs of one role, comma-separated (one pooled source)
+#   default_model_split DIR  the default model's sources and split flags, one argument a line,
+#                          as `mlpslam train` and `mlpslam calibrate` take them
 #
 # The *_noisy roles are labelled with the detector stand-in's boxes (`label --detector noisy
 # --detector-seed S`, the fifth field): the same truth, the rows and groups a detector gives
@@ -73,4 +75,10 @@ sim_csvs() {  # role dir
   done <<<"$lines"
   local IFS=,
   echo "${list[*]}"
+}
+
+default_model_split() {  # dir: the simulated streets (ideal and noisy boxes) pooled, the drive, the filters, the seed
+  local dir=$1
+  printf '%s\n' --data "$(sim_csvs train "$dir"),$(sim_csvs train_noisy "$dir")" \
+    --data data/kitti_raw_2011_09_26_0001_k1.csv --drop-ambiguous --min-motion-px 1 --seed 1
 }

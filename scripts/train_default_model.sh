@@ -23,16 +23,12 @@ sim_generate "$bin" "$data" train_noisy
 # against 0.968 at 0.5); stored in the model with the temperature fitted on the validation parts
 # (`mlpslam calibrate`). Empty: the argmax (0.5), the model written as trained.
 threshold="0.6"
-"$bin" --quiet train \
-  --data "$(sim_csvs train "$data"),$(sim_csvs train_noisy "$data")" \
-  --data data/kitti_raw_2011_09_26_0001_k1.csv \
-  --drop-ambiguous --min-motion-px 1 --seed 1 \
+mapfile -t split < <(default_model_split "$data")
+"$bin" --quiet train "${split[@]}" \
   --context-features depth_z,depth_robust_z,box_u,box_v,depth_m,group_size \
   --out "$data/trained.txt" --curves "$data/default.curves.csv" --json
 if [[ -z $threshold ]]; then
   cp "$data/trained.txt" "$out.tmp" && mv "$out.tmp" "$out"
 else
-  "$bin" --quiet calibrate --model "$data/trained.txt" \
-    --data "$(sim_csvs train "$data"),$(sim_csvs train_noisy "$data")" --data data/kitti_raw_2011_09_26_0001_k1.csv \
-    --drop-ambiguous --min-motion-px 1 --seed 1 --threshold "$threshold" --out "$out"
+  "$bin" --quiet calibrate --model "$data/trained.txt" "${split[@]}" --threshold "$threshold" --out "$out"
 fi

@@ -61,4 +61,29 @@ namespace mlpslam::label {
     return truth;
 }
 
+/// What a labeller needs of the stand-in: the detected boxes of a whole sequence, computed once
+/// (Noisy), or nothing (Ideal: every label passes unchanged).
+class SequenceDetections {
+public:
+    /// @throws InvalidArgument on a bad config or a camera without an image size.
+    SequenceDetections(std::span<const std::vector<FrameObject>> by_frame, const StereoCamera& camera,
+                       const DetectorStandInConfig& config)
+        : active_((config.validate(), config.kind == DetectorKind::Noisy)) {
+        if (active_) detected_ = detect_objects(by_frame, camera, config);
+    }
+
+    /// True when the detector's boxes decide the rows (Noisy).
+    [[nodiscard]] bool active() const noexcept { return active_; }
+    /// The row of `c` in frame t: label_in_detections with frame t's boxes, or `truth` unchanged.
+    [[nodiscard]] GeometricLabel label(GeometricLabel truth, const Correspondence& c, std::size_t t) const noexcept {
+        return active_ ? label_in_detections(truth, c, detected_.boxes[t]) : truth;
+    }
+    /// The stand-in's counts (zeros when not active).
+    [[nodiscard]] const DetectorStandInStats& stats() const noexcept { return detected_.stats; }
+
+private:
+    bool active_;
+    DetectedSequence detected_;
+};
+
 }  // namespace mlpslam::label

@@ -224,30 +224,26 @@ template <class LoadImages, class RelativeMotion, class LabelFn>
     config.margin.validate();
     if (objects.by_frame.size() != drive.size())
         throw InvalidArgument("label: the objects were built for another drive (frame counts differ)");
-    config.detector.validate();
-    const bool detected = config.detector.kind == DetectorKind::Noisy;
-    DetectedSequence detections;
-    if (detected) detections = detect_objects(objects.by_frame, drive.camera(), config.detector);
+    const SequenceDetections detections(objects.by_frame, drive.camera(), config.detector);
     std::vector<ObjectLabelCounts> tracks;  // none when detected: the per-object counts are by detector track
-    for (const auto& t : objects.tracks) {
-        if (detected) break;
-        ObjectLabelCounts oc;
-        oc.track_id = t.track_id;
-        oc.object_class = t.object_class;
-        oc.moving = t.moving;
-        oc.median_speed_mps = t.median_speed_mps;
-        tracks.push_back(oc);
-    }
+    if (!detections.active())
+        for (const auto& t : objects.tracks) {
+            ObjectLabelCounts oc;
+            oc.track_id = t.track_id;
+            oc.object_class = t.object_class;
+            oc.moving = t.moving;
+            oc.median_speed_mps = t.median_speed_mps;
+            tracks.push_back(oc);
+        }
     LabelledDrive out = build_labelled_pairs(
         drive.size(), drive.camera(), drive.drive, tracks, config, [&](std::size_t t) { return opencv::read_stereo_pair(drive.image_files(t)); },
         [&](std::size_t a, std::size_t b) { return drive.relative_motion(a, b); },
         [&](std::size_t t0, std::size_t t, const RigidMotion& motion, const Correspondence& c) {
-            const GeometricLabel g =
-                label_correspondence(drive.camera(), motion, objects.by_frame[t0], objects.by_frame[t], c, config.margin);
-            return detected ? label_in_detections(g, c, detections.boxes[t]) : g;
+            return detections.label(
+                label_correspondence(drive.camera(), motion, objects.by_frame[t0], objects.by_frame[t], c, config.margin), c, t);
         },
         progress);
-    out.summary.detector = detections.stats;
+    out.summary.detector = detections.stats();
     return out;
 }
 

@@ -165,11 +165,8 @@ struct SimulatedObjects {
                                                                     const LabelBuildConfig& config,
                                                                     const std::function<void(std::size_t, std::size_t)>& progress = {}) {
     if (!seq.has_poses()) throw DataError(seq.sequence_dir.string(), 0, "simulated labels need the ground-truth poses (poses/NAME.txt)");
-    config.detector.validate();
     const SimulatedObjects objects = simulated_objects(labels, seq);
-    const bool detected = config.detector.kind == DetectorKind::Noisy;
-    DetectedSequence detections;
-    if (detected) detections = detect_objects(objects.by_frame, seq.camera, config.detector);
+    const SequenceDetections detections(objects.by_frame, seq.camera, config.detector);
     std::map<std::size_t, cv::Mat> ids;
     auto ids_of = [&](std::size_t frame) -> const cv::Mat& {
         auto it = ids.find(frame);
@@ -184,7 +181,8 @@ struct SimulatedObjects {
     std::size_t pair_t = static_cast<std::size_t>(-1);
     std::vector<FrameObject> current;
     LabelledDrive out = build_labelled_pairs(
-        seq.size(), seq.camera, seq.name, detected ? std::vector<ObjectLabelCounts>{} : objects.tracks, config, [&](std::size_t t) { return opencv::read_stereo_pair(seq.image_files(t)); },
+        seq.size(), seq.camera, seq.name, detections.active() ? std::vector<ObjectLabelCounts>{} : objects.tracks, config,
+        [&](std::size_t t) { return opencv::read_stereo_pair(seq.image_files(t)); },
         [&](std::size_t a, std::size_t b) { return seq.relative_motion(a, b); },
         [&](std::size_t t0, std::size_t t, const RigidMotion& motion, const Correspondence& c) {
             if (pair_t != t) {
@@ -193,12 +191,12 @@ struct SimulatedObjects {
             }
             const cv::Mat& previous_ids = ids_of(t0);
             const cv::Mat& current_ids = ids_of(t);
-            const GeometricLabel g = label_from_object_ids(seq.camera, motion, objects.by_frame[t0], current, previous_ids,
-                                                           current_ids, c, config.margin);
-            return detected ? label_in_detections(g, c, detections.boxes[t]) : g;
+            return detections.label(label_from_object_ids(seq.camera, motion, objects.by_frame[t0], current, previous_ids,
+                                                          current_ids, c, config.margin),
+                                    c, t);
         },
         progress);
-    out.summary.detector = detections.stats;
+    out.summary.detector = detections.stats();
     return out;
 }
 
