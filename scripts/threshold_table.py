@@ -1,14 +1,18 @@
 #!/usr/bin/env python3
-"""The decision threshold of the default model chosen for the pose (scripts/choose_threshold.sh).
+"""A threshold of `full` chosen for the pose on the training streets: the default model's decision
+threshold (scripts/choose_threshold.sh) or the belief's (scripts/choose_belief.sh).
 
     python3 scripts/threshold_table.py [--runs build/threshold/runs]
-        [--suite build/suite/threshold_training] [--json OUT]
+        [--suite build/suite/threshold_training] [--prefix t] [--pair-with t0.5] [--json OUT]
 
-RUNS/NAME/SEED/tT.json are `full` with the model at threshold T on the training streets; the
-suite's own `none` runs (SUITE/NAME/SEED/none.json) are the reference. For each T: the median over
-every street and seed of the paired ratio ATE(full at T) / ATE(none), the same per scenario, the
-runs on which T is lower than T = 0.5, the median live F1 over observable candidates and the
-static-point loss. The choice is the T with the lowest median ratio (ties: the one nearer 0.5).
+RUNS/NAME/SEED/PREFIXT.json are `full` at threshold T on the training streets (PREFIX t: the
+model's decision threshold; b: the belief's), RUNS/NAME/SEED/PAIR.json the run every variant is
+paired against (a threshold variant, or another run such as `off`, the belief switched off, which
+then competes as a row of its own); the suite's own `none` runs (SUITE/NAME/SEED/none.json) are
+the reference. For each variant: the median over every street and seed of the paired ratio
+ATE(variant) / ATE(none), the same per scenario, the runs on which it is lower than PAIR, the
+median live F1 over observable candidates and the static-point loss. The choice is the variant
+with the lowest median ratio (ties: the one nearer PAIR's threshold; PAIR itself first).
 """
 import argparse
 import os
@@ -28,8 +32,18 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", default="build/threshold/runs")
     ap.add_argument("--suite", default="build/suite/threshold_training")
+    ap.add_argument("--prefix", default="t", help="variant names: PREFIX then the threshold")
+    ap.add_argument("--pair-with", default="t0.5", help="the variant (or other run) every variant is paired against")
     ap.add_argument("--json", help="write the table and the choice here")
     a = ap.parse_args()
+    pre = a.prefix
+
+    def threshold_of(v):
+        try:
+            return float(v[len(pre):]) if v.startswith(pre) else None
+        except ValueError:
+            return None
+
     if not os.path.isdir(a.runs):
         sys.exit(f"threshold_table.py: no runs in {a.runs} (scripts/choose_threshold.sh)")
     names = sorted(n for n in os.listdir(a.runs) if os.path.isdir(os.path.join(a.runs, n)))
@@ -37,40 +51,50 @@ def main():
     for n in names:
         runs += [(n, s) for s in sorted(os.listdir(os.path.join(a.runs, n)), key=int)]
     variants = sorted({f[:-5] for n, s in runs for f in os.listdir(os.path.join(a.runs, n, s))
-                       if f.startswith("t") and f.endswith(".json")}, key=lambda v: float(v[1:]))
-    if "t0.5" not in variants:
-        sys.exit("threshold_table.py: no t0.5 runs to pair against")
+                       if f.endswith(".json") and threshold_of(f[:-5]) is not None}, key=threshold_of)
+    pair = a.pair_with
+    if not all(os.path.isfile(os.path.join(a.runs, n, s, pair + ".json")) for n, s in runs):
+        sys.exit(f"threshold_table.py: not every street has {pair}.json in {a.runs} to pair against")
+    if pair not in variants:
+        variants.insert(0, pair)
     none = {r: load(os.path.join(a.suite, r[0], r[1], "none.json")) for r in runs}
     table = {}
     for v in variants:
         js = {r: load(os.path.join(a.runs, r[0], r[1], v + ".json")) for r in runs}
         ratio = {r: js[r]["ate_rmse_m"] / none[r]["ate_rmse_m"] for r in runs if js[r] and none[r] and none[r]["ate_rmse_m"] > 0}
-        table[v] = {"threshold": float(v[1:]), "runs": len(ratio),
+        table[v] = {"threshold": threshold_of(v), "runs": len(ratio),
                     "ratio_to_none": {f"{n}/{s}": x for (n, s), x in ratio.items()},
                     "median_ratio": median(list(ratio.values())),
                     "per_scenario": {n: median([x for (m, _), x in ratio.items() if m == n]) for n in names},
                     "ate_rmse_m": {f"{n}/{s}": js[(n, s)]["ate_rmse_m"] for (n, s) in runs if js[(n, s)]},
                     "f1": median([f1(j) for j in js.values() if j]),
                     "static_point_loss": median([loss(j) for j in js.values() if j])}
-    base = table["t0.5"]["ate_rmse_m"]
+    base = table[pair]["ate_rmse_m"]
     for v in variants:
         mine = table[v]["ate_rmse_m"]
-        table[v]["lower_than_t0.5"] = sum(mine[k] < base[k] for k in mine if k in base)
-    choice = min(variants, key=lambda v: (table[v]["median_ratio"], abs(table[v]["threshold"] - 0.5)))
-    head = ["threshold", "runs", "median ATE / none", "lower than t = 0.5"] + names + ["live F1", "static-point loss"]
+        table[v]["lower_than_" + pair] = sum(mine[k] < base[k] for k in mine if k in base)
+    pair_t = threshold_of(pair)
+
+    def distance(v):
+        t = table[v]["threshold"]
+        return 0.0 if v == pair else (abs(t - pair_t) if pair_t is not None else 1.0 + abs(t))
+    choice = min(variants, key=lambda v: (table[v]["median_ratio"], distance(v)))
+    head = ["threshold", "runs", "median ATE / none", f"lower than {pair}"] + names + ["live F1", "static-point loss"]
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     for v in variants:
         t = table[v]
-        row = [f"{t['threshold']:.2f}" + (" (chosen)" if v == choice else ""), str(t["runs"]), f"{t['median_ratio']:.3f}",
-               f"{t['lower_than_t0.5']} of {t['runs']}"]
+        name = f"{t['threshold']:.2f}" if t["threshold"] is not None else v
+        row = [name + (" (chosen)" if v == choice else ""), str(t["runs"]), f"{t['median_ratio']:.3f}",
+               f"{t['lower_than_' + pair]} of {t['runs']}"]
         row += [f"{t['per_scenario'][n]:.3f}" if t["per_scenario"][n] is not None else "-" for n in names]
         row += [f"{100 * t['f1']:.1f} %" if t["f1"] is not None else "-",
                 f"{100 * t['static_point_loss']:.1f} %" if t["static_point_loss"] is not None else "-"]
         print("| " + " | ".join(row) + " |")
-    print(f"\nchosen threshold: {table[choice]['threshold']}")
+    print(f"\nchosen: {choice}")
     if a.json:
-        write_json(a.json, {"choice": table[choice]["threshold"], "thresholds": table})
+        write_json(a.json, {"choice": table[choice]["threshold"], "chosen_variant": choice, "paired_with": pair,
+                            "thresholds": table})
 
 
 if __name__ == "__main__":
