@@ -27,7 +27,7 @@
 #   --modes "unmodified none ..."       default: unmodified none oracle boxdrop boxes mlp full
 #   --runs N                            default 5
 #   --out DIR                           default BUILD_DIR/runs/SEQUENCE
-#   --model F / --model-without-boxes F the MLP of full / of mlp (defaults: data/models/mlp_plus_kitti_0001_k1.txt,
+#   --model F / --model-without-boxes F the MLP of full / of mlp (defaults: data/models/default.txt, the shipped model `run` uses,
 #                                       data/models/mlp_kitti_0001_k1.txt)
 #   --fit-on CSV                        the rules' training CSV (default data/kitti_raw_2011_09_26_0001_k1.csv)
 #   --frames N                          run the first N frames only
@@ -43,7 +43,7 @@ shift 3
 kitti_raw="$repo/../shared/data/kitti_raw/2011_09_26" drive=2011_09_26_drive_0001_sync
 odometry="" sequence="" settings="" out="" frames=0 build_only=0 rebuild=0 runs=5
 modes="unmodified none oracle boxdrop boxes mlp full"
-model="$repo/data/models/mlp_plus_kitti_0001_k1.txt" model_nb="$repo/data/models/mlp_kitti_0001_k1.txt"
+model="$repo/data/models/default.txt" model_nb="$repo/data/models/mlp_kitti_0001_k1.txt"
 fit_on="$repo/data/kitti_raw_2011_09_26_0001_k1.csv"
 while [ $# -gt 0 ]; do
   case $1 in

@@ -7,7 +7,7 @@
 // `unmodified` only).
 //
 //   run_orbslam2 --vocabulary V --settings S --kitti-raw DATE_DIR --drive D --mode full
-//                --model data/models/mlp_plus_kitti_0001_k1.txt --out DIR [--seed N] [--quiet]
+//                --model data/models/default.txt --out DIR [--seed N] [--quiet]
 
 #include <mlpslam/error.hpp>
 #include <mlpslam/eval/trajectory.hpp>
@@ -147,6 +147,7 @@ int run(const Options& o) {
     nlohmann::json j;
     j["sequence"] = seq.name;
     j["mode"] = o.mode;
+    if (!o.model.empty()) j["model"] = fs::path(o.model).filename().string();
     if (o.no_probation) j["probation"] = false;
     if (o.belief) j["belief"] = true;
     j["build"] =
