@@ -151,6 +151,13 @@ TEST_CASE("suite summaries: medians, quartiles, min-max and paired comparisons o
     r[0].live = SuiteLiveLabels{0.8, 0.6, 0.7, 100};
     r[1].live = SuiteLiveLabels{0.9, 0.9, 0.9, 50};
     r[2].live = SuiteLiveLabels{0.0, 0.0, 0.0, 0};  // no scored point: not in the median
+    r[0].observable = SuiteLiveLabels{0.5, 0.4, 0.44, 80};
+    r[1].observable = SuiteLiveLabels{0.7, 0.8, 0.75, 40};
+    r[2].observable = SuiteLiveLabels{0.9, 0.9, 0.9, 20};
+    r[3].observable = SuiteLiveLabels{1.0, 1.0, 1.0, 0};  // no scored point: not in the medians
+    r[0].static_point_loss = 0.10;
+    r[1].static_point_loss = 0.02;
+    r[2].static_point_loss = 0.04;  // seeds 4 and 5 report none (NaN): left out
     r[3].failures = 2;
     const auto s = summarise_suite(spec, r);
     REQUIRE(s.size() == 1);
@@ -165,8 +172,14 @@ TEST_CASE("suite summaries: medians, quartiles, min-max and paired comparisons o
     CHECK(none.replicates == std::vector<std::uint64_t>{1, 2, 3, 4, 5});
     CHECK(none.ate_values == std::vector<double>{2.0, 4.0, 1.0, 3.0, 5.0});
     CHECK(none.live_f1_median == Approx(0.8));  // of 0.7 and 0.9
+    CHECK(none.observable_precision_median == Approx(0.7));  // of 0.5, 0.7, 0.9
+    CHECK(none.observable_recall_median == Approx(0.8));
+    CHECK(none.observable_f1_median == Approx(0.75));
+    CHECK(none.static_point_loss_median == Approx(0.04));  // of 0.10, 0.02, 0.04
     CHECK(none.failures == 2);
     CHECK(std::isnan(s[0].find("full")->live_f1_median));
+    CHECK(std::isnan(s[0].find("full")->observable_f1_median));
+    CHECK(std::isnan(s[0].find("full")->static_point_loss_median));
     CHECK(s[0].median("boxdrop") == Approx(2.0));
     CHECK(std::isnan(s[0].median("cfp")));
     REQUIRE(s[0].paired.size() == 3);
@@ -373,9 +386,10 @@ TEST_CASE("the suite report: check table on top, a table per scenario, paired li
     CHECK_THAT(md, Contains("| parked | movers-hurt | purpose | PASS | none 3.000 m / oracle 1.000 m = 3.00 x (>= 1.50 x) |"));
     CHECK(md.find("## Checks") < md.find("## parked"));
     CHECK_THAT(md, Contains("Simulated scenario `parked`, seeds 1-3 (3), 20 frames, purpose movers-hurt."));
-    CHECK_THAT(md, Contains("| mode | n | median ATE (m) | min-max (m) | live F1 median | failed frames |"));
-    CHECK_THAT(md, Contains("| none | 3 | 3.000 | 2.000-4.000 | - | 0 |"));
-    CHECK_THAT(md, Contains("| full | 3 | 1.200 | 1.100-1.300 | 0.850 | 0 |"));
+    CHECK_THAT(md, Contains("| mode | n | median ATE (m) | min-max (m) | live F1 median | observable P / R / F1 (medians) | "
+                            "static-point loss (median) | failed frames |"));
+    CHECK_THAT(md, Contains("| none | 3 | 3.000 | 2.000-4.000 | - | - | - | 0 |"));
+    CHECK_THAT(md, Contains("| full | 3 | 1.200 | 1.100-1.300 | 0.850 | - | - | 0 |"));
     CHECK_THAT(md, Contains("- full vs none: full lower on 3 of 3, median ratio full/none 0.400"));
     CHECK_THAT(md, Contains("- PASS movers-hurt (purpose): "));
     CHECK_THAT(md, Contains("![parked: ATE per mode](figures/suite_parked.png)"));

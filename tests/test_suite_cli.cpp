@@ -43,6 +43,8 @@ void write_run(const fs::path& runs, const std::string& name, int rep, const std
     if (mode == "full") j["failures"].push_back({{"frame", 7}, {"reason", "too few inliers"}});
     if (live)
         j["live_labels"] = {{"candidates", {{"precision", 0.9}, {"recall", 0.8}, {"f1", 0.85}, {"points", 40}}},
+                            {"observable", {{"precision", 0.9}, {"recall", 0.6}, {"f1", 0.72}, {"points", 30}}},
+                            {"static_point_loss", 0.04},
                             {"in_box", {{"f1", 0.5}}}};
     write_text(runs / name / std::to_string(rep) / (mode + ".json"), j.dump());
 }
@@ -110,8 +112,10 @@ TEST_CASE("mlpslam suite report: Markdown, box plots, summary JSON, checks, and 
     CHECK_THAT(stdout_text, Contains("purpose: 1 of 1 pass"));
     const std::string md = slurp(out);
     CHECK_THAT(md, Contains("| parked | movers-hurt | purpose | PASS |"));
-    CHECK_THAT(md, Contains("| none | 2 | 4.500 | 4.000-5.000 | - | 0 |"));
-    CHECK_THAT(md, Contains("| full | 2 | 1.100 | 1.100-1.100 | 0.850 | 2 |"));  // one failed frame a run
+    CHECK_THAT(md, Contains("| none | 2 | 4.500 | 4.000-5.000 | - | - | - | 0 |"));
+    // one failed frame a run; the observable candidates' scores and the static-point loss read
+    // from live_labels.observable and live_labels.static_point_loss
+    CHECK_THAT(md, Contains("| full | 2 | 1.100 | 1.100-1.100 | 0.850 | 0.900 / 0.600 / 0.720 | 0.040 | 2 |"));
     CHECK_THAT(md, Contains("- full vs none: full lower on 2 of 2"));
     CHECK_THAT(md, Contains("![parked: ATE per mode](figures/suite_parked.png)"));
     for (const char* name : {"parked", "junction"}) {
@@ -125,6 +129,12 @@ TEST_CASE("mlpslam suite report: Markdown, box plots, summary JSON, checks, and 
     CHECK(j["entries"][0]["modes"][0]["median"].get<double>() == Approx(4.5));
     CHECK(j["entries"][0]["modes"][0]["ate_rmse_m"]["2"].get<double>() == Approx(5.0));
     CHECK(j["entries"][0]["paired"][0]["wins"] == 2);
+    const auto& full_summary = j["entries"][0]["modes"][2];
+    CHECK(full_summary["mode"] == "full");
+    CHECK(full_summary["observable_f1_median"].get<double>() == Approx(0.72));
+    CHECK(full_summary["observable_recall_median"].get<double>() == Approx(0.6));
+    CHECK(full_summary["static_point_loss_median"].get<double>() == Approx(0.04));
+    CHECK(j["entries"][0]["modes"][0]["observable_f1_median"].is_null());  // none scores nothing
     CHECK(j["checks"][0]["name"] == "movers-hurt");
     CHECK(j["checks"][0]["passed"] == true);
 

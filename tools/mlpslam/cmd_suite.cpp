@@ -20,6 +20,7 @@
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -88,15 +89,22 @@ eval::SuiteRunResult read_run(const fs::path& file, const eval::SuiteEntry& e, s
             throw DataError(path, 0, "'translation_unobservable_frames' is not a count");
         r.translation_unobservable_frames = j["translation_unobservable_frames"].get<std::size_t>();
     }
-    if (j.contains("live_labels") && j["live_labels"].is_object() && j["live_labels"].contains("candidates")) {
-        const nlohmann::json& c = j["live_labels"]["candidates"];
-        if (!c.is_object()) throw DataError(path, 0, "'live_labels.candidates' is not an object");
-        eval::SuiteLiveLabels live;
-        live.precision = number_or_nan(c, path, "precision");
-        live.recall = number_or_nan(c, path, "recall");
-        live.f1 = number_or_nan(c, path, "f1");
-        if (c.contains("points") && c["points"].is_number_unsigned()) live.points = c["points"].get<std::size_t>();
-        r.live = live;
+    if (j.contains("live_labels") && j["live_labels"].is_object()) {
+        const nlohmann::json& labels = j["live_labels"];
+        auto scored = [&](const char* key) -> std::optional<eval::SuiteLiveLabels> {
+            if (!labels.contains(key)) return std::nullopt;
+            const nlohmann::json& c = labels[key];
+            if (!c.is_object()) throw DataError(path, 0, std::string("'live_labels.") + key + "' is not an object");
+            eval::SuiteLiveLabels live;
+            live.precision = number_or_nan(c, path, "precision");
+            live.recall = number_or_nan(c, path, "recall");
+            live.f1 = number_or_nan(c, path, "f1");
+            if (c.contains("points") && c["points"].is_number_unsigned()) live.points = c["points"].get<std::size_t>();
+            return live;
+        };
+        r.live = scored("candidates");
+        r.observable = scored("observable");
+        if (labels.contains("static_point_loss")) r.static_point_loss = number_or_nan(labels, path, "static_point_loss");
     }
     return r;
 }
@@ -160,6 +168,10 @@ nlohmann::json summary_json(const eval::SuiteSpec& spec, const std::vector<eval:
             e["modes"].push_back({{"mode", m.mode}, {"n", m.ate.n}, {"median", num(m.ate.median)}, {"q1", num(m.ate.q1)},
                                   {"q3", num(m.ate.q3)}, {"min", num(m.ate.min)}, {"max", num(m.ate.max)},
                                   {"ate_rmse_m", values}, {"live_f1_median", num(m.live_f1_median)},
+                                  {"observable_precision_median", num(m.observable_precision_median)},
+                                  {"observable_recall_median", num(m.observable_recall_median)},
+                                  {"observable_f1_median", num(m.observable_f1_median)},
+                                  {"static_point_loss_median", num(m.static_point_loss_median)},
                                   {"failures", m.failures},
                                   {"translation_unobservable_frames", m.translation_unobservable_frames}});
         }

@@ -120,12 +120,20 @@ namespace detail {
     for (const SuiteEntrySummary& s : summaries) {
         const SuiteEntry& e = *s.entry;
         out << "## " << e.name << "\n\n" << detail::describe(e) << ".\n\n";
-        out << "| mode | n | median ATE (m) | min-max (m) | live F1 median | failed frames |\n"
-            << "|---|---:|---:|---|---:|---:|\n";
-        for (const SuiteModeSummary& m : s.modes)
+        out << "| mode | n | median ATE (m) | min-max (m) | live F1 median | observable P / R / F1 (medians) | "
+               "static-point loss (median) | failed frames |\n"
+            << "|---|---:|---:|---|---:|---:|---:|---:|\n";
+        for (const SuiteModeSummary& m : s.modes) {
+            const std::string observable =
+                std::isnan(m.observable_f1_median)
+                    ? std::string("-")
+                    : detail::fixed3(m.observable_precision_median) + " / " + detail::fixed3(m.observable_recall_median) +
+                          " / " + detail::fixed3(m.observable_f1_median);
             out << "| " << m.mode << " | " << m.ate.n << " | " << detail::fixed3(m.ate.median) << " | "
                 << (m.ate.n > 0 ? detail::fixed3(m.ate.min) + "-" + detail::fixed3(m.ate.max) : std::string("-"))
-                << " | " << detail::fixed3(m.live_f1_median) << " | " << m.failures << " |\n";
+                << " | " << detail::fixed3(m.live_f1_median) << " | " << observable << " | "
+                << detail::fixed3(m.static_point_loss_median) << " | " << m.failures << " |\n";
+        }
         out << '\n';
         if (!s.paired.empty()) {
             out << "Paired on the same " << e.replicate_word() << "s:\n\n";

@@ -1,7 +1,7 @@
 #pragma once
 /// @file eval/suite/summary.hpp
 /// The evidence suite's numbers: one RunResult per (scenario or drive, replicate, mode), their
-/// order statistics per scenario and mode (n, median, quartiles, min, max, the live F1's median),
+/// order statistics per scenario and mode (n, median, quartiles, min, max, the live scores' medians),
 /// and the paired comparison of `full` with `none`, `boxdrop` and `oracle` on the same replicates.
 /// Eigen/std only; the order statistics are statistics.hpp's SampleStats.
 
@@ -23,8 +23,8 @@
 
 namespace mlpslam::eval {
 
-/// The live labels of the classifier candidates scored against the ground truth (what
-/// `mlpslam run --json` reports under live_labels.candidates).
+/// Live labels scored against the ground truth, dynamic positive (one of `mlpslam run --json`'s
+/// live_labels.candidates or live_labels.observable).
 struct SuiteLiveLabels {
     double precision = 0;
     double recall = 0;
@@ -41,7 +41,12 @@ struct SuiteRunResult {
     std::size_t frames = 0;
     std::size_t failures = 0;  ///< frames the tracker failed on
     std::size_t translation_unobservable_frames = 0;
-    std::optional<SuiteLiveLabels> live;  ///< absent when the run scores no live labels
+    std::optional<SuiteLiveLabels> live;  ///< the points the classifier judged; absent when the run scores none
+    /// Those of them whose motion the frame pair can show (live_labels.observable, the issue's
+    /// live F1); absent when the run does not report it.
+    std::optional<SuiteLiveLabels> observable;
+    /// The share of static in-box points refused (live_labels.static_point_loss); NaN when absent.
+    double static_point_loss = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// One mode of one scenario or drive.
@@ -51,6 +56,12 @@ struct SuiteModeSummary {
     std::vector<std::uint64_t> replicates; ///< the replicates that have a run, in the suite's order
     std::vector<double> ate_values;        ///< their ATE, in the same order
     double live_f1_median = std::numeric_limits<double>::quiet_NaN();  ///< NaN when no run scores labels
+    /// Medians over the runs that score observable candidates (NaN when none does).
+    double observable_precision_median = std::numeric_limits<double>::quiet_NaN();
+    double observable_recall_median = std::numeric_limits<double>::quiet_NaN();
+    double observable_f1_median = std::numeric_limits<double>::quiet_NaN();
+    /// Median over the runs that report it (NaN when none does).
+    double static_point_loss_median = std::numeric_limits<double>::quiet_NaN();
     std::size_t failures = 0;                        ///< failed frames over every run
     std::size_t translation_unobservable_frames = 0; ///< over every run
 };
@@ -125,7 +136,7 @@ inline constexpr std::array<FilterMode, 3> kSuitePairedWith{FilterMode::None, Fi
         for (FilterMode mode : spec.modes) {
             SuiteModeSummary m;
             m.mode = std::string(to_string(mode));
-            std::vector<double> f1;
+            std::vector<double> f1, obs_p, obs_r, obs_f1, loss;
             for (std::uint64_t rep : e.replicates)
                 for (const SuiteRunResult& r : results) {
                     if (r.name != e.name || r.replicate != rep || r.mode != m.mode) continue;
@@ -134,10 +145,23 @@ inline constexpr std::array<FilterMode, 3> kSuitePairedWith{FilterMode::None, Fi
                     m.failures += r.failures;
                     m.translation_unobservable_frames += r.translation_unobservable_frames;
                     if (r.live && r.live->points > 0) f1.push_back(r.live->f1);
+                    if (r.observable && r.observable->points > 0) {
+                        obs_p.push_back(r.observable->precision);
+                        obs_r.push_back(r.observable->recall);
+                        obs_f1.push_back(r.observable->f1);
+                    }
+                    if (std::isfinite(r.static_point_loss)) loss.push_back(r.static_point_loss);
                     break;
                 }
             m.ate = sample_stats(m.ate_values);
-            if (!f1.empty()) m.live_f1_median = median_of(f1);
+            auto median_or_nan = [](std::vector<double>& v) {
+                return v.empty() ? std::numeric_limits<double>::quiet_NaN() : median_of(v);
+            };
+            m.live_f1_median = median_or_nan(f1);
+            m.observable_precision_median = median_or_nan(obs_p);
+            m.observable_recall_median = median_or_nan(obs_r);
+            m.observable_f1_median = median_or_nan(obs_f1);
+            m.static_point_loss_median = median_or_nan(loss);
             s.modes.push_back(std::move(m));
         }
         if (const SuiteModeSummary* full = s.find(to_string(FilterMode::Full)))
