@@ -18,18 +18,40 @@
 #   bash scripts/choose_threshold.sh [--jobs N] [THRESHOLD ...]     about 20 min on 2 cores
 #
 # The chosen t goes into scripts/train_default_model.sh by hand (its THRESHOLD), with the table.
+#
+#   bash scripts/choose_threshold.sh --belief [--jobs N] [THRESHOLD ...]     about 14 min on 2 cores
+#
+# chooses the belief's threshold the same way (issue 19, items 1 and 2; docs/belief.md): `full`
+# with the shipped model, the belief off (`off`) and on at each THRESHOLD (`bT`: `run --belief
+# --belief-threshold T`, default -2 -1 0 1 2; the other belief settings at their defaults), on
+# every training street (into build/belief_choice/runs/); then threshold_table.py --prefix b
+# --pair-with off, `off` competing as a row of its own (docs/data/belief_choice/choice.json). The
+# choice goes into DynamicBeliefConfig's defaults by hand.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=2
+belief=0
 thresholds=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --jobs) jobs="$2"; shift 2 ;;
+    --belief) belief=1; shift ;;
     *) thresholds+=("$1"); shift ;;
   esac
 done
-[[ ${#thresholds[@]} -gt 0 ]] || thresholds=(0.3 0.4 0.5 0.6 0.7 0.8)
 suite=data/suites/threshold_training.txt
+if [[ $belief == 1 ]]; then
+  [[ ${#thresholds[@]} -gt 0 ]] || thresholds=(-2 -1 0 1 2)
+  bash scripts/bench_suite.sh --suite "$suite" --jobs "$jobs"
+  variants=("off=--mode full")
+  for t in "${thresholds[@]}"; do variants+=("b$t=--mode full --belief --belief-threshold $t"); done
+  bash scripts/measure_variants.sh --suite "$suite" --out build/belief_choice/runs --jobs "$jobs" "${variants[@]}"
+  mkdir -p docs/data/belief_choice
+  python3 scripts/threshold_table.py --runs build/belief_choice/runs --suite build/suite/threshold_training \
+    --prefix b --pair-with off --json docs/data/belief_choice/choice.json
+  exit 0
+fi
+[[ ${#thresholds[@]} -gt 0 ]] || thresholds=(0.3 0.4 0.5 0.6 0.7 0.8)
 bin=build/release/bin/mlpslam
 trained=build/default_model_data/trained.txt
 [[ -s $trained ]] || { echo "choose_threshold.sh: $trained missing (bash scripts/train_default_model.sh first)" >&2; exit 1; }

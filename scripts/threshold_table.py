@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """A threshold of `full` chosen for the pose on the training streets: the default model's decision
-threshold (scripts/choose_threshold.sh) or the belief's (scripts/choose_belief.sh).
+threshold (scripts/choose_threshold.sh) or the belief's (scripts/choose_threshold.sh --belief).
 
     python3 scripts/threshold_table.py [--runs build/threshold/runs]
         [--suite build/suite/threshold_training] [--prefix t] [--pair-with t0.5] [--json OUT]
