@@ -1,17 +1,23 @@
 // DynamicBelief (stages/dynamic_belief.hpp): evidence over time per feature track and per object,
 // on scripted probabilities: the single-frame start, a parked car through a noisy frame, a weak
 // mover adding up, a car that pulls away, repeats of a frame, forgetting, no allocation after
-// warm-up, the settings it refuses, and the pipeline that hands it its candidates.
+// warm-up, the settings it refuses, the pipeline that hands it its candidates, and the plain
+// rule (a test-local reference) matched bit for bit on random streets.
 
 #include "alloc_counter.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <mlpslam/pipeline/filter_pipeline.hpp>
+#include <mlpslam/random.hpp>
 #include <mlpslam/stages/dynamic_belief.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numeric>
+#include <span>
 #include <vector>
 
 using namespace mlpslam;
@@ -312,4 +318,184 @@ TEST_CASE("DynamicBelief measures evidence from the classifier's own decision th
     e.verdict_threshold = 0.7f;
     CHECK(b.update(e, labels) == 0);
     CHECK(labels == verdict);
+}
+
+namespace {
+
+/// The rule of stages/dynamic_belief.hpp written the plain way (a binary search per candidate,
+/// std::sort of the frame's entries): what DynamicBelief computed before its per-frame work was
+/// made cheaper, kept here as the reference it must match bit for bit.
+class ReferenceBelief {
+public:
+    explicit ReferenceBelief(DynamicBeliefConfig c) : c_(c) {
+        float d = 1.0f;
+        for (std::uint32_t i = 0; i <= c_.forget_frames; ++i) pow_.push_back(d), d *= c_.decay;
+    }
+    std::size_t update(const CandidateEvidence& in, std::span<std::uint8_t> labels) {
+        const std::size_t n = std::min(in.verdict.size(), labels.size());
+        std::copy_n(in.verdict.begin(), n, labels.begin());
+        if (!in.repeat_of_last_frame && staged_) points_ = next_points_, objects_ = next_objects_, ++frame_;
+        staged_ = true;
+        const bool has_p = in.p_dynamic.size() >= n, has_ids = in.point_id.size() >= n, has_tracks = in.track_id.size() >= n;
+        const float t = in.verdict_threshold > 0.0f && in.verdict_threshold < 1.0f ? in.verdict_threshold : 0.5f;
+        const float offset = std::log(t / (1.0f - t));
+        std::vector<float> ev(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            if (has_p) {
+                float p = in.p_dynamic[k];
+                if (!(p == p)) p = 0.5f;
+                p = std::clamp(p, c_.probability_floor, 1.0f - c_.probability_floor);
+                ev[k] = std::log(p / (1.0f - p)) - offset;
+            } else {
+                ev[k] = in.verdict[k] ? c_.label_evidence : -c_.label_evidence;
+            }
+        }
+        std::vector<E> objs;
+        if (has_tracks)
+            for (std::size_t k = 0; k < n; ++k)
+                if (in.track_id[k] >= 0) objs.push_back({static_cast<std::uint64_t>(in.track_id[k]), ev[k], frame_});
+        std::sort(objs.begin(), objs.end(), less);
+        std::vector<E> pooled;
+        for (std::size_t i = 0; i < objs.size();) {
+            std::size_t j = i;
+            double sum = 0.0;
+            for (; j < objs.size() && objs[j].id == objs[i].id; ++j) sum += objs[j].v;
+            E o = objs[i];
+            o.v = static_cast<float>(sum / static_cast<double>(j - i));
+            const E* old = find(objects_, o.id);
+            o.known = old != nullptr;
+            o.v = clamp(old ? decayed(*old) + o.v : o.v);
+            pooled.push_back(o);
+            i = j;
+        }
+        std::vector<E> pts;
+        std::size_t changed = 0;
+        for (std::size_t k = 0; k < n; ++k) {
+            float point = ev[k];
+            if (has_ids && in.point_id[k] != kNoPointId) {
+                if (const E* old = find(points_, in.point_id[k])) point = clamp(decayed(*old) + ev[k]);
+                pts.push_back({in.point_id[k], point, frame_});
+            }
+            float score = point;
+            if (has_tracks && in.track_id[k] >= 0) {
+                const E* o = find(pooled, static_cast<std::uint64_t>(in.track_id[k]));
+                if (o && o->known) score += c_.object_weight * o->v;
+            }
+            const std::uint8_t label = score > c_.threshold || (c_.keep_frame_refusals && in.verdict[k] != 0) ? 1 : 0;
+            changed += label != labels[k];
+            labels[k] = label;
+        }
+        std::sort(pts.begin(), pts.end(), less);
+        pts.erase(std::unique(pts.begin(), pts.end(), [](const E& a, const E& b) { return a.id == b.id; }), pts.end());
+        next_points_ = merge(points_, pts);
+        next_objects_ = merge(objects_, pooled);
+        return changed;
+    }
+    [[nodiscard]] float point_belief(std::uint64_t id) const {
+        const auto it = std::find_if(next_points_.begin(), next_points_.end(), [&](const E& e) { return e.id == id; });
+        return it == next_points_.end() ? std::numeric_limits<float>::quiet_NaN() : it->v;
+    }
+    [[nodiscard]] float object_belief(int id) const {
+        const auto it = std::find_if(next_objects_.begin(), next_objects_.end(),
+                                     [&](const E& e) { return e.id == static_cast<std::uint64_t>(id); });
+        return id < 0 || it == next_objects_.end() ? std::numeric_limits<float>::quiet_NaN() : it->v;
+    }
+    [[nodiscard]] std::size_t remembered_points() const { return next_points_.size(); }
+
+private:
+    struct E {
+        std::uint64_t id = 0;
+        float v = 0.0f;
+        std::uint32_t frame = 0;
+        bool known = false;
+    };
+    static bool less(const E& a, const E& b) { return a.id != b.id ? a.id < b.id : a.v < b.v; }
+    [[nodiscard]] float clamp(float x) const { return std::clamp(x, -c_.cap, c_.cap); }
+    [[nodiscard]] float decayed(const E& e) const { return pow_[frame_ - e.frame] * e.v; }
+    [[nodiscard]] const E* find(const std::vector<E>& table, std::uint64_t id) const {
+        const auto it = std::lower_bound(table.begin(), table.end(), id, [](const E& e, std::uint64_t x) { return e.id < x; });
+        if (it == table.end() || it->id != id || frame_ - it->frame > c_.forget_frames) return nullptr;
+        return &*it;
+    }
+    [[nodiscard]] std::vector<E> merge(const std::vector<E>& old, const std::vector<E>& fresh) const {
+        std::vector<E> out;
+        std::size_t i = 0, j = 0;
+        while (i < old.size() || j < fresh.size()) {
+            if (j == fresh.size() || (i < old.size() && old[i].id < fresh[j].id)) {
+                if (frame_ - old[i].frame < c_.forget_frames) out.push_back(old[i]);
+                ++i;
+            } else {
+                if (i < old.size() && old[i].id == fresh[j].id) ++i;
+                out.push_back(fresh[j++]);
+            }
+        }
+        return out;
+    }
+    DynamicBeliefConfig c_;
+    std::vector<float> pow_;
+    std::vector<E> points_, next_points_, objects_, next_objects_;
+    std::uint32_t frame_ = 0;
+    bool staged_ = false;
+};
+
+}  // namespace
+
+TEST_CASE("DynamicBelief gives the plain rule's labels and beliefs bit for bit on random streets", "[belief]") {
+    // frames of 0-400 candidates: feature tracks carried over, lost and restarted, an id twice in
+    // a frame, points without identity, untracked and tracked objects, NaN and extreme
+    // probabilities, frames matched again, labels-only frames, ids spread over 64 bits
+    DynamicBeliefConfig decaying = enabled();
+    decaying.decay = 1.0f, decaying.forget_frames = 1;
+    DynamicBeliefConfig weighted = overruling();
+    weighted.object_weight = 0.0f, weighted.threshold = -1.0f;
+    for (const DynamicBeliefConfig& config : {enabled(), overruling(), decaying, weighted}) {
+        for (std::uint64_t seed : {1u, 2u, 3u}) {
+            Rng rng(seed);
+            DynamicBelief fast(config);
+            ReferenceBelief plain(config);
+            std::vector<std::uint64_t> pool;
+            std::size_t frames_checked = 0, ids_checked = 0;
+            for (int f = 0; f < 80; ++f) {
+                const std::size_t n = rng.uniform_index(5) == 0 ? rng.uniform_index(5) : 50 + rng.uniform_index(350);
+                const bool labels_only = rng.uniform_index(10) == 0, no_ids = rng.uniform_index(12) == 0,
+                           no_tracks = rng.uniform_index(12) == 0, repeat = f > 0 && rng.uniform_index(8) == 0;
+                std::vector<float> p(labels_only ? 0 : n);
+                std::vector<std::uint8_t> verdict(n), a(n), b(n);
+                std::vector<std::uint64_t> ids(no_ids ? 0 : n);
+                std::vector<int> tracks(no_tracks ? 0 : n);
+                for (std::size_t k = 0; k < n; ++k) {
+                    if (!labels_only) switch (rng.uniform_index(25)) {
+                            case 0: p[k] = std::numeric_limits<float>::quiet_NaN(); break;
+                            case 1: p[k] = 0.0f; break;
+                            case 2: p[k] = 1.0f; break;
+                            default: p[k] = static_cast<float>(rng.uniform());
+                        }
+                    verdict[k] = p.empty() ? static_cast<std::uint8_t>(rng.uniform_index(2)) : (p[k] > 0.6f ? 1 : 0);
+                    if (!no_ids) {
+                        if (!pool.empty() && rng.uniform() < 0.8) ids[k] = pool[rng.uniform_index(pool.size())];
+                        else pool.push_back(ids[k] = rng.uniform_index(8) == 0 ? rng.next() | 1 : 1 + rng.uniform_index(5000));
+                        if (rng.uniform_index(40) == 0) ids[k] = kNoPointId;
+                    }
+                    if (!no_tracks) tracks[k] = static_cast<int>(rng.uniform_index(8)) - 2;  // -2, -1: untracked
+                }
+                const CandidateEvidence e{p, verdict, ids, tracks, repeat, 0.6f};
+                const std::size_t changed_fast = fast.update(e, a), changed_plain = plain.update(e, b);
+                REQUIRE(changed_fast == changed_plain);
+                REQUIRE(a == b);
+                ++frames_checked;
+                for (std::uint64_t id : pool) {
+                    const float x = fast.point_belief(id), y = plain.point_belief(id);
+                    REQUIRE(((std::isnan(x) && std::isnan(y)) || x == y));
+                    ++ids_checked;
+                }
+                for (int t = -1; t < 6; ++t) {
+                    const float x = fast.object_belief(t), y = plain.object_belief(t);
+                    REQUIRE(((std::isnan(x) && std::isnan(y)) || x == y));
+                }
+                REQUIRE(fast.remembered_points() == plain.remembered_points());
+            }
+            CHECK(frames_checked == 80);
+            CHECK(ids_checked > 1000);
+        }
+    }
 }

@@ -29,6 +29,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <concepts>
 #include <cstddef>
@@ -135,11 +136,22 @@ public:
         evidence_.resize(n);
         for (std::size_t k = 0; k < n; ++k)
             evidence_[k] = has_p ? log_odds(in.p_dynamic[k]) - offset : verdict_evidence(in.verdict[k]);
-        frame_objects_.clear();
+        // Each object's mean evidence, summed in ascending order of value (a defined order,
+        // whatever the candidates' order): one sort of (object, value) keys.
+        object_keys_.clear();
         if (has_tracks)
             for (std::size_t k = 0; k < n; ++k)
-                if (in.track_id[k] >= 0) frame_objects_.push_back({static_cast<std::uint64_t>(in.track_id[k]), evidence_[k], frame_});
-        pool_by_id(frame_objects_);  // one entry per object: the sum of its evidence, then the mean
+                if (in.track_id[k] >= 0) object_keys_.push_back(object_key(in.track_id[k], evidence_[k]));
+        radix_sort(object_keys_, key_scratch_, [](std::uint64_t key) { return key; });
+        frame_objects_.clear();
+        for (std::size_t i = 0; i < object_keys_.size();) {
+            const std::uint64_t id = object_keys_[i] >> 32;
+            double sum = 0.0;
+            std::size_t j = i;
+            for (; j < object_keys_.size() && (object_keys_[j] >> 32) == id; ++j) sum += key_value(object_keys_[j]);
+            frame_objects_.push_back({id, static_cast<float>(sum / static_cast<double>(j - i)), frame_});
+            i = j;
+        }
 
         // The objects' beliefs after this frame (first frame of an object: its mean evidence).
         for (Entry& o : frame_objects_) {
@@ -148,16 +160,37 @@ public:
             o.log_odds = clamp(old ? decayed(*old) + o.log_odds : o.log_odds);
         }
 
-        // Each candidate's belief and label.
+        // The feature tracks' beliefs: the frame's identities sorted by id and walked along the
+        // remembered (sorted) table, one pass instead of a search per candidate.
+        point_belief_.resize(n);
+        for (std::size_t k = 0; k < n; ++k) point_belief_[k] = evidence_[k];
+        by_id_.clear();
+        if (has_ids)
+            for (std::size_t k = 0; k < n; ++k)
+                if (in.point_id[k] != kNoPointId) by_id_.push_back({in.point_id[k], static_cast<std::uint32_t>(k)});
+        radix_sort(by_id_, id_scratch_, [](const IdOf& e) { return e.id; });
         frame_points_.clear();
+        std::size_t r = 0;  // into points_
+        for (std::size_t i = 0; i < by_id_.size();) {
+            const std::uint64_t id = by_id_[i].id;
+            while (r < points_.size() && points_[r].id < id) ++r;
+            const Entry* old = r < points_.size() && points_[r].id == id && frame_ - points_[r].frame <= config_.forget_frames
+                                   ? &points_[r]
+                                   : nullptr;
+            // an id given twice in one frame (a host's duplicate) keeps its lowest belief
+            float lowest = std::numeric_limits<float>::infinity();
+            for (; i < by_id_.size() && by_id_[i].id == id; ++i) {
+                const std::uint32_t k = by_id_[i].candidate;
+                if (old) point_belief_[k] = clamp(decayed(*old) + evidence_[k]);
+                lowest = std::min(lowest, point_belief_[k]);
+            }
+            frame_points_.push_back({id, lowest, frame_});
+        }
+
+        // Each candidate's label.
         std::size_t changed = 0;
         for (std::size_t k = 0; k < n; ++k) {
-            float point = evidence_[k];
-            if (has_ids && in.point_id[k] != kNoPointId) {
-                if (const Entry* old = find(points_, in.point_id[k])) point = clamp(decayed(*old) + evidence_[k]);
-                frame_points_.push_back({in.point_id[k], point, frame_});
-            }
-            float score = point;
+            float score = point_belief_[k];
             if (has_tracks && in.track_id[k] >= 0) {
                 const Entry* o = find(frame_objects_, static_cast<std::uint64_t>(in.track_id[k]));
                 if (o && o->known) score += config_.object_weight * o->log_odds;
@@ -166,9 +199,6 @@ public:
             changed += label != labels[k];
             labels[k] = label;
         }
-        // an id given twice in one frame (a host's duplicate) keeps its lowest belief, whatever the order
-        std::sort(frame_points_.begin(), frame_points_.end(), by_id_then_value);
-        frame_points_.erase(std::unique(frame_points_.begin(), frame_points_.end(), same_id), frame_points_.end());
 
         merge(points_, frame_points_, next_points_);
         merge(objects_, frame_objects_, next_objects_);
@@ -201,10 +231,43 @@ private:
         std::uint32_t frame = 0;  ///< frame of the last evidence
         bool known = false;       ///< scratch: the object had a belief before this frame
     };
-    static bool by_id_then_value(const Entry& a, const Entry& b) noexcept {
-        return a.id != b.id ? a.id < b.id : a.log_odds < b.log_odds;
+    struct IdOf {
+        std::uint64_t id = 0;
+        std::uint32_t candidate = 0;
+    };
+
+    // (object, value) as one key whose unsigned order is the id's, then the value's (the float's
+    // bits made order-preserving: negatives inverted, positives with the sign bit set). Track
+    // ids are ints >= 0, so they fit the upper 32 bits.
+    [[nodiscard]] static std::uint64_t object_key(int track, float value) noexcept {
+        const auto bits = std::bit_cast<std::uint32_t>(value);
+        const std::uint32_t ordered = (bits & 0x80000000u) != 0 ? ~bits : bits | 0x80000000u;
+        return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(track)) << 32) | ordered;
     }
-    static bool same_id(const Entry& a, const Entry& b) noexcept { return a.id == b.id; }
+    [[nodiscard]] static float key_value(std::uint64_t key) noexcept {
+        const auto ordered = static_cast<std::uint32_t>(key);
+        return std::bit_cast<float>((ordered & 0x80000000u) != 0 ? ordered & 0x7fffffffu : ~ordered);
+    }
+
+    // Stable LSD radix sort of `v` by key(e), a byte at a time, skipping the bytes in which no
+    // two keys differ (`scratch`: a buffer of the same type, kept between calls).
+    template <class T, class Key>
+    static void radix_sort(std::vector<T>& v, std::vector<T>& scratch, Key key) {
+        if (v.size() < 2) return;
+        const std::uint64_t first = key(v.front());
+        std::uint64_t varying = 0;
+        for (const T& e : v) varying |= key(e) ^ first;
+        scratch.resize(v.size());
+        std::array<std::uint32_t, 257> start{};
+        for (int shift = 0; shift < 64; shift += 8) {
+            if (((varying >> shift) & 0xffu) == 0) continue;
+            start.fill(0);
+            for (const T& e : v) ++start[((key(e) >> shift) & 0xffu) + 1];
+            for (std::size_t b = 0; b < 256; ++b) start[b + 1] += start[b];
+            for (const T& e : v) scratch[start[(key(e) >> shift) & 0xffu]++] = e;
+            v.swap(scratch);
+        }
+    }
 
     [[nodiscard]] float log_odds(float p) const noexcept {
         if (!(p == p)) p = 0.5f;  // NaN: no evidence
@@ -222,22 +285,6 @@ private:
         const auto it = std::lower_bound(table.begin(), table.end(), id, [](const Entry& e, std::uint64_t x) { return e.id < x; });
         if (it == table.end() || it->id != id || frame_ - it->frame > config_.forget_frames) return nullptr;
         return &*it;
-    }
-
-    // Sorts `entries` by id and replaces each id's run by one entry holding the run's mean.
-    static void pool_by_id(std::vector<Entry>& entries) {
-        // by id, then by value: the sums run in one defined order (std::sort allocates nothing)
-        std::sort(entries.begin(), entries.end(), by_id_then_value);
-        std::size_t out = 0;
-        for (std::size_t i = 0; i < entries.size();) {
-            std::size_t j = i;
-            double sum = 0.0;
-            for (; j < entries.size() && entries[j].id == entries[i].id; ++j) sum += entries[j].log_odds;
-            entries[out] = entries[i];
-            entries[out].log_odds = static_cast<float>(sum / static_cast<double>(j - i));
-            ++out, i = j;
-        }
-        entries.resize(out);
     }
 
     // out = `fresh` (this frame's, sorted, unique) and the entries of `old` this frame did not
@@ -260,7 +307,9 @@ private:
     std::vector<float> decay_pow_;  // decay^dt for dt in [0, forget_frames]
     std::vector<Entry> points_, next_points_, frame_points_;
     std::vector<Entry> objects_, next_objects_, frame_objects_;
-    std::vector<float> evidence_;
+    std::vector<float> evidence_, point_belief_;
+    std::vector<std::uint64_t> object_keys_, key_scratch_;
+    std::vector<IdOf> by_id_, id_scratch_;
     std::uint32_t frame_ = 0;
     bool staged_ = false;  // next_* hold an update not yet committed
 };
