@@ -9,6 +9,7 @@
 #include <catch2/catch.hpp>
 
 #include <mlpslam/pipeline/filter_pipeline.hpp>
+#include <mlpslam/radix_sort.hpp>
 #include <mlpslam/random.hpp>
 #include <mlpslam/stages/dynamic_belief.hpp>
 
@@ -496,6 +497,34 @@ TEST_CASE("DynamicBelief gives the plain rule's labels and beliefs bit for bit o
             }
             CHECK(frames_checked == 80);
             CHECK(ids_checked > 1000);
+        }
+    }
+}
+
+TEST_CASE("radix_sort orders by the key as std::stable_sort does, equal keys in their order", "[belief][sort]") {
+    struct Item {
+        std::uint64_t key;
+        std::size_t at;
+    };
+    Rng rng(7);
+    std::vector<Item> v, scratch;
+    radix_sort(v, scratch, [](const Item& e) { return e.key; });  // empty
+    CHECK(v.empty());
+    for (std::size_t n : {1u, 2u, 300u, 5000u}) {
+        for (int spread : {0, 1, 2}) {  // small ids with many repeats; 32-bit; the whole 64 bits
+            v.clear();
+            for (std::size_t i = 0; i < n; ++i) {
+                const std::uint64_t k = spread == 0 ? rng.uniform_index(40) : spread == 1 ? rng.next() >> 32 : rng.next();
+                v.push_back({k, i});
+            }
+            std::vector<Item> expected = v;
+            std::stable_sort(expected.begin(), expected.end(), [](const Item& a, const Item& b) { return a.key < b.key; });
+            radix_sort(v, scratch, [](const Item& e) { return e.key; });
+            REQUIRE(v.size() == n);
+            for (std::size_t i = 0; i < n; ++i) {
+                REQUIRE(v[i].key == expected[i].key);
+                REQUIRE(v[i].at == expected[i].at);
+            }
         }
     }
 }

@@ -16,6 +16,7 @@
 #include <mlpslam/hamming.hpp>
 #include <mlpslam/image.hpp>
 #include <mlpslam/limits.hpp>
+#include <mlpslam/radix_sort.hpp>
 #include <mlpslam/random.hpp>
 #include <mlpslam/statistics.hpp>
 #include <mlpslam/types.hpp>

@@ -25,6 +25,7 @@
 /// concept a replacement satisfies.
 
 #include <mlpslam/error.hpp>
+#include <mlpslam/radix_sort.hpp>
 #include <mlpslam/types.hpp>
 
 #include <algorithm>
@@ -247,26 +248,6 @@ private:
     [[nodiscard]] static float key_value(std::uint64_t key) noexcept {
         const auto ordered = static_cast<std::uint32_t>(key);
         return std::bit_cast<float>((ordered & 0x80000000u) != 0 ? ordered & 0x7fffffffu : ~ordered);
-    }
-
-    // Stable LSD radix sort of `v` by key(e), a byte at a time, skipping the bytes in which no
-    // two keys differ (`scratch`: a buffer of the same type, kept between calls).
-    template <class T, class Key>
-    static void radix_sort(std::vector<T>& v, std::vector<T>& scratch, Key key) {
-        if (v.size() < 2) return;
-        const std::uint64_t first = key(v.front());
-        std::uint64_t varying = 0;
-        for (const T& e : v) varying |= key(e) ^ first;
-        scratch.resize(v.size());
-        std::array<std::uint32_t, 257> start{};
-        for (int shift = 0; shift < 64; shift += 8) {
-            if (((varying >> shift) & 0xffu) == 0) continue;
-            start.fill(0);
-            for (const T& e : v) ++start[((key(e) >> shift) & 0xffu) + 1];
-            for (std::size_t b = 0; b < 256; ++b) start[b + 1] += start[b];
-            for (const T& e : v) scratch[start[(key(e) >> shift) & 0xffu]++] = e;
-            v.swap(scratch);
-        }
     }
 
     [[nodiscard]] float log_odds(float p) const noexcept {
