@@ -40,33 +40,31 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 suite=data/suites/threshold_training.txt
-if [[ $belief == 1 ]]; then
-  [[ ${#thresholds[@]} -gt 0 ]] || thresholds=(-2 -1 0 1 2)
-  bash scripts/bench_suite.sh --suite "$suite" --jobs "$jobs"
-  variants=("off=--mode full")
-  for t in "${thresholds[@]}"; do variants+=("b$t=--mode full --belief --belief-threshold $t"); done
-  bash scripts/measure_variants.sh --suite "$suite" --out build/belief_choice/runs --jobs "$jobs" "${variants[@]}"
-  mkdir -p docs/data/belief_choice
-  python3 scripts/threshold_table.py --runs build/belief_choice/runs --suite build/suite/threshold_training \
-    --prefix b --pair-with off --json docs/data/belief_choice/choice.json
-  exit 0
-fi
-[[ ${#thresholds[@]} -gt 0 ]] || thresholds=(0.3 0.4 0.5 0.6 0.7 0.8)
 bin=build/release/bin/mlpslam
 trained=build/default_model_data/trained.txt
-[[ -s $trained ]] || { echo "choose_threshold.sh: $trained missing (bash scripts/train_default_model.sh first)" >&2; exit 1; }
-source scripts/sim_datasets.sh
-data=build/default_model_data
-mapfile -t split < <(default_model_split "$data")
+if [[ $belief == 1 ]]; then
+  [[ ${#thresholds[@]} -gt 0 ]] || thresholds=(-2 -1 0 1 2)
+else
+  [[ ${#thresholds[@]} -gt 0 ]] || thresholds=(0.3 0.4 0.5 0.6 0.7 0.8)
+  [[ -s $trained ]] || { echo "choose_threshold.sh: $trained missing (bash scripts/train_default_model.sh first)" >&2; exit 1; }
+fi
 bash scripts/bench_suite.sh --suite "$suite" --jobs "$jobs"
-mkdir -p build/threshold/models
-variants=()
-for t in "${thresholds[@]}"; do
-  m=build/threshold/models/t$t.txt
-  [[ -s $m ]] || "$bin" --quiet calibrate --model "$trained" "${split[@]}" --threshold "$t" --out "$m"
-  variants+=("t$t=--mode full --model $m")
-done
-bash scripts/measure_variants.sh --suite "$suite" --out build/threshold/runs --jobs "$jobs" "${variants[@]}"
-mkdir -p docs/data/threshold
-python3 scripts/threshold_table.py --runs build/threshold/runs --suite build/suite/threshold_training \
-  --json docs/data/threshold/choice.json
+if [[ $belief == 1 ]]; then
+  runs=build/belief_choice/runs table=(--prefix b --pair-with off --json docs/data/belief_choice/choice.json)
+  variants=("off=--mode full")
+  for t in "${thresholds[@]}"; do variants+=("b$t=--mode full --belief --belief-threshold $t"); done
+else
+  runs=build/threshold/runs table=(--json docs/data/threshold/choice.json)
+  source scripts/sim_datasets.sh
+  mapfile -t split < <(default_model_split build/default_model_data)
+  mkdir -p build/threshold/models
+  variants=()
+  for t in "${thresholds[@]}"; do
+    m=build/threshold/models/t$t.txt
+    [[ -s $m ]] || "$bin" --quiet calibrate --model "$trained" "${split[@]}" --threshold "$t" --out "$m"
+    variants+=("t$t=--mode full --model $m")
+  done
+fi
+bash scripts/measure_variants.sh --suite "$suite" --out "$runs" --jobs "$jobs" "${variants[@]}"
+mkdir -p docs/data/threshold docs/data/belief_choice
+python3 scripts/threshold_table.py --runs "$runs" --suite build/suite/threshold_training "${table[@]}"

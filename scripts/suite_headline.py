@@ -8,8 +8,8 @@ replicate, its median and range, and the live scores. This prints one Markdown r
 and for the drive: the median (min-max) ATE of none, oracle, boxdrop and full, on how many
 replicates full is below none and below boxdrop (the report's pairing by seed or start frame),
 full's median live F1 over the observable candidates and its median static-point loss (issue 19's
-two live scores), and the checks that passed. Nothing is computed that the report does not have; the full report with
-every mode is docs/results_suite.md.
+two live scores), and the checks that passed. Nothing is computed that the report does not have;
+the full report with every mode is docs/results_suite.md.
 """
 import argparse
 import json

@@ -73,11 +73,10 @@ def main():
     for v in variants:
         mine = table[v]["ate_rmse_m"]
         table[v]["lower_than_" + pair] = sum(mine[k] < base[k] for k in mine if k in base)
-    pair_t = threshold_of(pair)
+    pair_t = threshold_of(pair) or 0.0
 
-    def distance(v):
-        t = table[v]["threshold"]
-        return 0.0 if v == pair else (abs(t - pair_t) if pair_t is not None else 1.0 + abs(t))
+    def distance(v):  # ties: PAIR first, then the threshold nearest PAIR's (0 when PAIR has none)
+        return 0.0 if v == pair else 1.0 + abs(table[v]["threshold"] - pair_t)
     choice = min(variants, key=lambda v: (table[v]["median_ratio"], distance(v)))
     head = ["threshold", "runs", "median ATE / none", f"lower than {pair}"] + names + ["live F1", "static-point loss"]
     print("| " + " | ".join(head) + " |")

@@ -175,9 +175,7 @@ public:
         for (std::size_t i = 0; i < by_id_.size();) {
             const std::uint64_t id = by_id_[i].id;
             while (r < points_.size() && points_[r].id < id) ++r;
-            const Entry* old = r < points_.size() && points_[r].id == id && frame_ - points_[r].frame <= config_.forget_frames
-                                   ? &points_[r]
-                                   : nullptr;
+            const Entry* old = r < points_.size() && points_[r].id == id && remembered(points_[r]) ? &points_[r] : nullptr;
             // an id given twice in one frame (a host's duplicate) keeps its lowest belief
             float lowest = std::numeric_limits<float>::infinity();
             for (; i < by_id_.size() && by_id_[i].id == id; ++i) {
@@ -260,11 +258,12 @@ private:
     [[nodiscard]] float clamp(float x) const noexcept { return std::clamp(x, -config_.cap, config_.cap); }
     [[nodiscard]] float decayed(const Entry& e) const noexcept { return decay_pow_[frame_ - e.frame] * e.log_odds; }
 
-    // The entry of `id` in the sorted `table` if it is still remembered (seen within
-    // forget_frames), else nullptr.
+    // An entry last seen at most forget_frames ago.
+    [[nodiscard]] bool remembered(const Entry& e) const noexcept { return frame_ - e.frame <= config_.forget_frames; }
+    // The entry of `id` in the sorted `table` if it is still remembered, else nullptr.
     [[nodiscard]] const Entry* find(const std::vector<Entry>& table, std::uint64_t id) const noexcept {
         const auto it = std::lower_bound(table.begin(), table.end(), id, [](const Entry& e, std::uint64_t x) { return e.id < x; });
-        if (it == table.end() || it->id != id || frame_ - it->frame > config_.forget_frames) return nullptr;
+        if (it == table.end() || it->id != id || !remembered(*it)) return nullptr;
         return &*it;
     }
 
