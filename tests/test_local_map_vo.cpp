@@ -190,8 +190,8 @@ TEST_CASE("LocalMapVo: the first frame pair is matched without a motion prior, s
 
 TEST_CASE("LocalMapVo: buses crossing in front of a standing car are refused as the world's motion", "[localmap][sim]") {
     // The crossing street of seed 2 (the suite's): the ego stands at the stop line from frame 55;
-    // at frame 69 a bus covering most of the view makes the points' largest consensus a lateral
-    // step of 0.35 m. Without the motion-model check the track follows the bus sideways.
+    // from frame 57 a truck and then a bus covering most of the view make the points' largest
+    // consensus a lateral step. Without the motion-model check the track follows them sideways.
     const fs::path root = fs::temp_directory_path() / "mlpslam_test_local_map_vo_crossing";
     const vo::StereoSequence s = simulated_sequence(root, sim::Scenario::Crossing, 2, 150);
     auto run = [&](double bound_m) {
@@ -213,12 +213,19 @@ TEST_CASE("LocalMapVo: buses crossing in front of a standing car are refused as 
                (r.poses[60].translation - s.ground_truth[60].translation).norm();
     };
     INFO("growth of the error from frame 60 to 72: unchecked " << error(unchecked, 72) << " m, checked " << error(checked, 72) << " m");
+    std::size_t first_refused = 0;
+    while (first_refused < checked.frames.size() && !checked.frames[first_refused].refused_consensus) ++first_refused;
+    std::string refused;
+    for (std::size_t t = 0; t < checked.frames.size(); ++t)
+        if (checked.frames[t].refused_consensus) refused += " " + std::to_string(t);
+    INFO("refused frames" << refused);
     CHECK(unchecked.refused_consensus_frames() == 0);
     CHECK(error(unchecked, 72) > 1.0);
-    CHECK(checked.frames[69].refused_consensus);
+    CHECK(first_refused >= 55);  // while the ego stands and the vehicles cross
+    CHECK(first_refused <= 70);
     CHECK(checked.refused_consensus_frames() >= 3);
     CHECK(error(checked, 72) < 0.3);
     // before the bus, and on the rest of the approach, the same frames
-    for (std::size_t t = 0; t < 69; ++t) CHECK(checked.poses[t].translation == unchecked.poses[t].translation);
+    for (std::size_t t = 0; t < first_refused; ++t) CHECK(checked.poses[t].translation == unchecked.poses[t].translation);
     fs::remove_all(root);
 }

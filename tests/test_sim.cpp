@@ -196,3 +196,61 @@ TEST_CASE("simulated frames carry ORB features at every pyramid level and sane s
         CHECK(static_cast<double>(close) > 0.8 * static_cast<double>(checked));
     }
 }
+
+TEST_CASE("simulator textures: every material has distinct variants and a street does not repeat itself", "[sim]") {
+    // A street that showed one periodic tile per material looked the same every few metres: a
+    // place-recognition system (ORB-SLAM2's) closed false loops on it and ended tens of metres off.
+    STATIC_REQUIRE(sim::kTextureVariants >= 4);
+    const sim::TextureBank bank(5);
+    for (int m = 0; m < sim::kMaterialCount; ++m) {
+        const auto material = static_cast<sim::Material>(m);
+        for (int a = 0; a < sim::kTextureVariants; ++a)
+            for (int b = a + 1; b < sim::kTextureVariants; ++b) {
+                double diff = 0;
+                for (int i = 0; i < 32; ++i)
+                    for (int j = 0; j < 32; ++j) {
+                        const float x = 0.1f * static_cast<float>(i), y = 0.1f * static_cast<float>(j);
+                        diff += std::abs(bank.tile(material, static_cast<std::uint8_t>(a)).sample(x, y, 1.0f) -
+                                         bank.tile(material, static_cast<std::uint8_t>(b)).sample(x, y, 1.0f));
+                    }
+                INFO("material " << m << ", variants " << a << " and " << b);
+                CHECK(diff / 1024.0 > 2.0);  // grey levels, mean absolute difference
+            }
+    }
+
+    const sim::Centreline road(std::vector<double>(200, 0.0));
+    Rng rng(3);
+    const sim::StaticWorld street = sim::build_street(road, sim::StreetLayout{}, {}, 300.0, rng);
+    std::array<int, sim::kTextureVariants> asphalt{};
+    struct Building {
+        std::uint8_t variant;
+        float scale;
+    };
+    std::vector<std::pair<std::pair<float, float>, Building>> buildings;  // by (gain, bias): one per building
+    for (const auto& chunk : street.chunks)
+        for (const auto& p : chunk) {
+            if (p.material == sim::Material::Asphalt) ++asphalt[p.variant];
+            const bool windows = p.material == sim::Material::Brick || p.material == sim::Material::Plaster ||
+                                 p.material == sim::Material::Shopfront;
+            if (!windows || p.edge_a.z() != 0.0 || p.edge_a.norm() < 1e-9) continue;
+            const std::pair<float, float> key{p.gain, p.bias};
+            const Building b{p.variant, p.tex_a.x() / static_cast<float>(p.edge_a.norm())};
+            const auto it = std::find_if(buildings.begin(), buildings.end(), [&](const auto& e) { return e.first == key; });
+            if (it == buildings.end()) {
+                buildings.push_back({key, b});
+                continue;
+            }
+            // every piece of a building with windows: the building's variant and window spacing
+            CHECK(it->second.variant == b.variant);
+            CHECK(it->second.scale == Approx(b.scale).epsilon(1e-5));
+        }
+    for (int v = 0; v < sim::kTextureVariants; ++v) CHECK(asphalt[static_cast<std::size_t>(v)] > 0);
+    REQUIRE(buildings.size() >= 10);
+    std::array<int, sim::kTextureVariants> used{};
+    float lo = 10, hi = 0;
+    for (const auto& [key, b] : buildings) ++used[b.variant], lo = std::min(lo, b.scale), hi = std::max(hi, b.scale);
+    CHECK(std::count_if(used.begin(), used.end(), [](int n) { return n > 0; }) >= 5);
+    CHECK(lo >= 0.8f);
+    CHECK(hi <= 1.25f);
+    CHECK(hi - lo > 0.2f);
+}

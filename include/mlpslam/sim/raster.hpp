@@ -75,9 +75,11 @@ public:
         const Eigen::Vector3d A = bd.cross(od), B = od.cross(ad);
         const double fx = camera_.fx, fy = camera_.fy, cx = camera_.cx, cy = camera_.cy;
         const double eps = 1e-6, inv_near = std::abs(c) / options_.near_m;
-        const TextureTile& tile = textures_->tile(p.material);
-        // footprint^2 in texels^2 ~ (z |d| / fx)^2 * tpm^2 / cos(theta), cos(theta) = |d.n| / (|n| |d|).
-        const float k_fp = static_cast<float>(tile.texels_per_m() * tile.texels_per_m() / (fx * fx) * nd.norm());
+        const TextureTile& tile = textures_->tile(p.material, p.variant);
+        // footprint^2 in texels^2 ~ (z |d| / fx)^2 * tpm^2 / cos(theta), cos(theta) = |d.n| / (|n| |d|),
+        // times the texture's area per area of surface (1 unless the primitive's texture is scaled).
+        const double tex_area = std::abs(static_cast<double>(p.tex_a.x()) * p.tex_b.y() - static_cast<double>(p.tex_a.y()) * p.tex_b.x());
+        const float k_fp = static_cast<float>(tile.texels_per_m() * tile.texels_per_m() / (fx * fx) * tex_area);
         const float nx = static_cast<float>(nd.x()), ax = static_cast<float>(A.x()), bx = static_cast<float>(B.x());
         const float cf = static_cast<float>(c);
         const float inv_fx = static_cast<float>(1.0 / fx), cxf = static_cast<float>(cx);

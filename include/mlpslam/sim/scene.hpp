@@ -21,7 +21,8 @@ namespace mlpslam::sim {
 /// A textured planar primitive: the points P = origin + a * edge_a + b * edge_b with a, b >= 0
 /// and a + b <= 1 (triangle) or a, b <= 1 (parallelogram). Its front side is the one
 /// edge_a x edge_b points to; one-sided primitives are culled from behind. Texture coordinates
-/// (metres on the material's tile) are affine in (a, b): tex0 + a * tex_a + b * tex_b.
+/// (metres on the material's tile) are affine in (a, b): tex0 + a * tex_a + b * tex_b, on the
+/// tile `variant` of its material.
 struct Primitive {
     Eigen::Vector3d origin = Eigen::Vector3d::Zero();
     Eigen::Vector3d edge_a = Eigen::Vector3d::Zero();
@@ -32,6 +33,7 @@ struct Primitive {
     float gain = 1.0f;   ///< brightness factor of the instance (and its shading)
     float bias = 0.0f;   ///< brightness offset of the instance
     Material material = Material::Asphalt;
+    std::uint8_t variant = 0;  ///< which of the material's tiles (TextureBank::tile)
     bool triangle = false;
     bool two_sided = false;
 };
@@ -50,29 +52,33 @@ struct Primitive {
 }
 
 /// A parallelogram from `origin` along `edge_a` (texture u) and `edge_b` (texture v), texture
-/// origin `tex0` in metres; gain includes the shade of its normal.
+/// origin `tex0` in metres, the tile variant drawn from that origin; the texture stretched by
+/// 1 / `tex_scale` (tex_scale texture metres per metre of surface); gain includes the shade of
+/// its normal.
 [[nodiscard]] inline Primitive make_quad(const Eigen::Vector3d& origin, const Eigen::Vector3d& edge_a,
                                          const Eigen::Vector3d& edge_b, Material m, Eigen::Vector2f tex0, float gain,
-                                         float bias) {
+                                         float bias, float tex_scale = 1.0f) {
     Primitive p;
     p.origin = origin, p.edge_a = edge_a, p.edge_b = edge_b;
     p.material = m;
-    p.tex0 = reduce_texture_origin(tex0.x(), tex0.y(), m);
-    p.tex_a = {static_cast<float>(edge_a.norm()), 0.0f};
-    p.tex_b = {0.0f, static_cast<float>(edge_b.norm())};
+    p.variant = texture_variant(tex0.x(), tex0.y(), m);
+    p.tex0 = reduce_texture_origin(tex_scale * tex0.x(), tex_scale * tex0.y(), m);
+    p.tex_a = {tex_scale * static_cast<float>(edge_a.norm()), 0.0f};
+    p.tex_b = {0.0f, tex_scale * static_cast<float>(edge_b.norm())};
     p.gain = gain * shade_of(edge_a.cross(edge_b).normalized());
     p.bias = bias;
     return p;
 }
 
 /// A ground triangle (front side up when p0, p1, p2 run counter-clockwise seen from above),
-/// textured by its world x, y.
+/// textured by its world x, y, the tile variant drawn from p0.
 [[nodiscard]] inline Primitive make_ground_triangle(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
                                                     const Eigen::Vector3d& p2, Material m, float gain, float bias) {
     Primitive p;
     p.origin = p0, p.edge_a = p1 - p0, p.edge_b = p2 - p0;
     p.triangle = true;
     p.material = m;
+    p.variant = texture_variant(p0.x(), p0.y(), m);
     p.tex0 = reduce_texture_origin(p0.x(), p0.y(), m);
     p.tex_a = {static_cast<float>(p.edge_a.x()), static_cast<float>(p.edge_a.y())};
     p.tex_b = {static_cast<float>(p.edge_b.x()), static_cast<float>(p.edge_b.y())};

@@ -64,24 +64,42 @@ inline void ground_strip(std::vector<Primitive>& out, const Centreline& road, do
     out.push_back(make_ground_triangle(r0, l1, l0, m, gain, bias));
 }
 
-/// A vertical wall from ground point p to q, z in [z0, z0 + h], whose front faces `facing`.
-inline void wall(std::vector<Primitive>& out, Eigen::Vector3d p, Eigen::Vector3d q, double z0, double h,
-                 const Eigen::Vector3d& facing, Material m, float tex_u, float gain, float bias) {
-    if ((q - p).dot(Eigen::Vector3d::UnitZ().cross(facing)) < 0) std::swap(p, q);
-    p.z() = q.z() = z0;
-    out.push_back(make_quad(p, q - p, Eigen::Vector3d(0, 0, h), m, {tex_u, static_cast<float>(z0)}, gain, bias));
+/// Tile variant of a whole building: the materials with windows keep one variant over the
+/// building's pieces (a facade's window rows do not change every 4 m); the others (plain render,
+/// tree lines, kerbs) draw one per piece (kAnyVariant).
+inline constexpr int kAnyVariant = -1;
+[[nodiscard]] inline int building_variant(Material m, double tex_offset, double d) noexcept {
+    const bool windows = m == Material::Brick || m == Material::Plaster || m == Material::Shopfront;
+    return windows ? texture_variant(tex_offset, d, m) : kAnyVariant;
 }
 
-/// A facade (or kerb face) along the road at lateral offset d from sa to sb, facing the road;
-/// texture u continuous along the road (u = s on the left side, -s on the right).
+/// A vertical wall from ground point p to q, z in [z0, z0 + h], whose front faces `facing`, on
+/// tile `variant` (kAnyVariant: drawn from its texture origin), the texture scaled by `tex_scale`.
+inline void wall(std::vector<Primitive>& out, Eigen::Vector3d p, Eigen::Vector3d q, double z0, double h,
+                 const Eigen::Vector3d& facing, Material m, float tex_u, float gain, float bias, int variant = kAnyVariant,
+                 float tex_scale = 1.0f) {
+    if ((q - p).dot(Eigen::Vector3d::UnitZ().cross(facing)) < 0) std::swap(p, q);
+    p.z() = q.z() = z0;
+    out.push_back(make_quad(p, q - p, Eigen::Vector3d(0, 0, h), m, {tex_u, static_cast<float>(z0)}, gain, bias, tex_scale));
+    if (variant != kAnyVariant) out.back().variant = static_cast<std::uint8_t>(variant);
+}
+
+/// A facade (or kerb face) along the road at lateral offset d from sa to sb, facing the road, in
+/// pieces of `step` metres; texture u continuous along the road (u = s on the left side, -s on
+/// the right); every piece on tile `variant` (kAnyVariant: each piece draws its own), the texture
+/// scaled by `tex_scale`.
 inline void facade(StaticWorld& w, const Centreline& road, double sa, double sb, double d, double z0, double h,
-                   Material m, float tex_offset, float gain, float bias, double step = 4.0) {
+                   Material m, float tex_offset, float gain, float bias, int variant = kAnyVariant, float tex_scale = 1.0f,
+                   double step = 4.0) {
     for (double s = sa; s < sb - 1e-6; s += step) {
         const double e = std::min(sb, s + step);
         const Eigen::Vector3d pa = road.point(s, d, z0), pb = road.point(e, d, z0);
         const Eigen::Vector3d up(0, 0, h);
-        if (d < 0) w.at(s).push_back(make_quad(pb, pa - pb, up, m, {static_cast<float>(-e) + tex_offset, static_cast<float>(z0)}, gain, bias));
-        else w.at(s).push_back(make_quad(pa, pb - pa, up, m, {static_cast<float>(s) + tex_offset, static_cast<float>(z0)}, gain, bias));
+        auto& out = w.at(s);
+        const float u = d < 0 ? static_cast<float>(-e) + tex_offset : static_cast<float>(s) + tex_offset;
+        if (d < 0) out.push_back(make_quad(pb, pa - pb, up, m, {u, static_cast<float>(z0)}, gain, bias, tex_scale));
+        else out.push_back(make_quad(pa, pb - pa, up, m, {u, static_cast<float>(z0)}, gain, bias, tex_scale));
+        if (variant != kAnyVariant) out.back().variant = static_cast<std::uint8_t>(variant);
     }
 }
 
@@ -205,11 +223,16 @@ inline std::vector<std::pair<double, double>> outside_junctions(double s, double
             const double d = side * (W + sw + lay.setback_m * rng.uniform(0.2, 1.8));
             const float gain = static_cast<float>(rng.uniform(0.65, 1.25)), bias = static_cast<float>(rng.uniform(-20, 20));
             const float off = static_cast<float>(rng.uniform(0, 6.4));
-            facade(w, road, s, e, d, 0.0, h, m, off, gain, bias);
+            // Each building its own tile variant (materials with windows) and window spacing.
+            const int variant = detail::building_variant(m, off, d);
+            const float scale = texture_scale(off, d, m);
+            facade(w, road, s, e, d, 0.0, h, m, off, gain, bias, variant, scale);
             const Eigen::Vector3d along = road.point(s + 1.0, 0) - road.point(s, 0);
-            detail::wall(w.at(s), road.point(s, d), road.point(s, d + side * 12.0), 0.0, h, -along.normalized(), m, off, gain, bias);
+            detail::wall(w.at(s), road.point(s, d), road.point(s, d + side * 12.0), 0.0, h, -along.normalized(), m, off, gain, bias,
+                         variant, scale);
             const Eigen::Vector3d along_e = road.point(e, 0) - road.point(e - 1.0, 0);
-            detail::wall(w.at(e), road.point(e, d), road.point(e, d + side * 12.0), 0.0, h, along_e.normalized(), m, off, gain, bias);
+            detail::wall(w.at(e), road.point(e, d), road.point(e, d + side * 12.0), 0.0, h, along_e.normalized(), m, off, gain, bias,
+                         variant, scale);
             s = e + (rng.uniform() < 0.2 ? rng.uniform(3, 9) : 0.0);
         }
     }

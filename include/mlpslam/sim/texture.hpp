@@ -1,10 +1,13 @@
 #pragma once
 /// @file sim/texture.hpp
 /// Over 300 lines: one generator per texture family of the street, all sharing one seeded noise core.
-/// Procedural texture tiles of the street simulator: one periodic 256 x 256 tile per material
-/// (multi-octave value noise, bricks, paving, windows, random blobs), with a mip chain so that
-/// distant surfaces do not alias, sampled bilinearly between two mip levels. Built once per
-/// seed; sampling costs a few nanoseconds, so the per-pixel cost of the renderer stays small.
+/// Procedural texture tiles of the street simulator: kTextureVariants periodic 256 x 256 tiles
+/// per material (multi-octave value noise, bricks, paving, windows, random blobs), each with a
+/// mip chain so that distant surfaces do not alias, sampled bilinearly between two mip levels.
+/// Every primitive shows one variant (texture_variant: a hash of where it lies on the surface, or
+/// one per building), so a street does not repeat itself every tile and a place-recognition
+/// system is not fooled into closing false loops. Built once per seed; sampling costs a few
+/// nanoseconds, so the per-pixel cost of the renderer stays small.
 
 #include <mlpslam/random.hpp>
 
@@ -28,6 +31,7 @@ inline constexpr int kMaterialCount = static_cast<int>(Material::Count);
 inline constexpr int kTileBits = 8;
 inline constexpr int kTileSize = 1 << kTileBits;  ///< texels per tile side at mip level 0
 inline constexpr int kTileLevels = kTileBits - 2;  ///< mip levels 0..5 (256 .. 8 texels)
+inline constexpr int kTextureVariants = 8;  ///< tiles per material, drawn from the same recipe with their own seeds
 
 /// Metres covered by one tile of `m` (its period on the surface).
 [[nodiscard]] constexpr float tile_metres(Material m) noexcept {
@@ -120,17 +124,30 @@ inline void add_value_noise(std::vector<float>& tile, Rng& rng, int cells, float
     std::vector<float> lattice(static_cast<std::size_t>(cells) * static_cast<std::size_t>(cells));
     for (auto& v : lattice) v = static_cast<float>(rng.uniform(-1.0, 1.0));
     const float scale = static_cast<float>(cells) / kTileSize;
-    for (int y = 0; y < kTileSize; ++y)
-        for (int x = 0; x < kTileSize; ++x) {
-            const float fx = x * scale, fy = y * scale;
-            const int x0 = static_cast<int>(fx), y0 = static_cast<int>(fy);
-            float ax = fx - x0, ay = fy - y0;
-            ax = ax * ax * (3 - 2 * ax), ay = ay * ay * (3 - 2 * ay);
-            auto l = [&](int xx, int yy) { return lattice[static_cast<std::size_t>((yy % cells) * cells + (xx % cells))]; };
-            const float top = l(x0, y0) + ax * (l(x0 + 1, y0) - l(x0, y0));
-            const float bot = l(x0, y0 + 1) + ax * (l(x0 + 1, y0 + 1) - l(x0, y0 + 1));
-            tile[static_cast<std::size_t>(y * kTileSize + x)] += amplitude * (top + ay * (bot - top));
+    // The lattice columns and smoothstep weights of every texel column, computed once per tile.
+    std::array<int, kTileSize> c0{}, c1{};
+    std::array<float, kTileSize> wx{};
+    auto axis = [&](int x, int& i0, int& i1, float& w) {
+        const float f = static_cast<float>(x) * scale;
+        const int i = static_cast<int>(f);
+        const float a = f - static_cast<float>(i);
+        i0 = i % cells, i1 = (i + 1) % cells, w = a * a * (3 - 2 * a);
+    };
+    for (int x = 0; x < kTileSize; ++x) axis(x, c0[static_cast<std::size_t>(x)], c1[static_cast<std::size_t>(x)], wx[static_cast<std::size_t>(x)]);
+    for (int y = 0; y < kTileSize; ++y) {
+        int r0 = 0, r1 = 0;
+        float ay = 0;
+        axis(y, r0, r1, ay);
+        const float* top_row = lattice.data() + static_cast<std::size_t>(r0 * cells);
+        const float* bot_row = lattice.data() + static_cast<std::size_t>(r1 * cells);
+        float* out = tile.data() + static_cast<std::size_t>(y * kTileSize);
+        for (std::size_t x = 0; x < static_cast<std::size_t>(kTileSize); ++x) {
+            const auto i0 = static_cast<std::size_t>(c0[x]), i1 = static_cast<std::size_t>(c1[x]);
+            const float top = top_row[i0] + wx[x] * (top_row[i1] - top_row[i0]);
+            const float bot = bot_row[i0] + wx[x] * (bot_row[i1] - bot_row[i0]);
+            out[x] += amplitude * (top + ay * (bot - top));
         }
+    }
 }
 
 /// Octaves of value noise from `first_cells` up to the texel scale, amplitude falling by `gain` per octave.
@@ -195,16 +212,52 @@ inline void add_windows(std::vector<float>& tile, Rng& rng, int columns, int row
         }
 }
 
+/// Windows of one variant of a facade tile, their layout drawn: 2-4 columns per tile, width 30-55 %
+/// of a column, height in [h_lo, h_hi] and sill row in [sill_lo, sill_hi] texels, with a cross bar in
+/// `cross_share` of the variants. Buildings of one material then differ in more than their grain.
+inline void add_drawn_windows(std::vector<float>& tile, Rng& rng, int rows, int sill_lo, int sill_hi, int h_lo, int h_hi,
+                              double cross_share) {
+    const int columns = 2 + static_cast<int>(rng.uniform_index(3));
+    const int w = static_cast<int>(static_cast<double>(kTileSize / columns) * rng.uniform(0.3, 0.55));
+    const int h = static_cast<int>(rng.uniform(h_lo, h_hi + 1)), sill = static_cast<int>(rng.uniform(sill_lo, sill_hi + 1));
+    add_windows(tile, rng, columns, rows, w, h, sill, rng.uniform() < cross_share);
+}
+
 }  // namespace detail
 
-/// The tiles of every material, built from `seed`.
+/// A hash of where a surface's texture starts: its origin (u_m, v_m) metres before reduction to
+/// one tile, quantised to 1/64 m, and its material. Pieces of one surface laid along a street
+/// hash independently, and the same piece always hashes the same.
+[[nodiscard]] inline std::uint64_t texture_hash(double u_m, double v_m, Material m) noexcept {
+    auto q = [](double x) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::llround(x * 64.0))); };
+    std::uint64_t h = q(u_m) * 0x9E3779B97F4A7C15ULL ^ (q(v_m) + 0x632BE59BD9B4E019ULL) * 0xC2B2AE3D27D4EB4FULL;
+    h ^= static_cast<std::uint64_t>(m) * 0x165667B19E3779F9ULL;
+    h ^= h >> 29, h *= 0xBF58476D1CE4E5B9ULL, h ^= h >> 32;
+    return h;
+}
+
+/// The tile variant (0 .. kTextureVariants - 1) a surface with that texture origin shows.
+[[nodiscard]] inline std::uint8_t texture_variant(double u_m, double v_m, Material m) noexcept {
+    return static_cast<std::uint8_t>(texture_hash(u_m, v_m, m) % kTextureVariants);
+}
+
+/// A texture scale in [0.8, 1.25] for a surface with that texture origin (a building's windows
+/// 0.8-1.25 times the tile's spacing), independent of its variant.
+[[nodiscard]] inline float texture_scale(double u_m, double v_m, Material m) noexcept {
+    const auto bits = (texture_hash(u_m, v_m, m) >> 40) & 0xFFFFu;
+    return 0.8f + 0.45f * static_cast<float>(bits) * (1.0f / 65535.0f);
+}
+
+/// The tiles of every material, kTextureVariants each, built from `seed`.
 class TextureBank {
 public:
     explicit TextureBank(std::uint64_t seed) {
         using namespace detail;
-        tiles_.reserve(kMaterialCount);
-        for (int m = 0; m < kMaterialCount; ++m) {
-            Rng rng(seed * 1315423911ULL + static_cast<std::uint64_t>(m) * 2654435761ULL + 17);
+        tiles_.reserve(static_cast<std::size_t>(kMaterialCount) * kTextureVariants);
+        for (int k = 0; k < kMaterialCount * kTextureVariants; ++k) {
+            const int m = k / kTextureVariants, variant = k % kTextureVariants;
+            Rng rng(seed * 1315423911ULL + static_cast<std::uint64_t>(m) * 2654435761ULL + 17 +
+                    static_cast<std::uint64_t>(variant) * 0x9E3779B97F4A7C15ULL);
             std::vector<float> t(static_cast<std::size_t>(kTileSize) * kTileSize, 0.0f);
             switch (static_cast<Material>(m)) {
                 case Material::Asphalt:
@@ -243,13 +296,13 @@ public:
                             fill_rect(t, b * 10 + (row % 2) * 5, row * 4, 9, 3, static_cast<float>(rng.uniform(-25, 25)), true);
                         }
                     add_octaves(t, rng, 4, 12.0f, 0.9f);
-                    add_windows(t, rng, 2, 2, 52, 64, 30, false);
+                    add_drawn_windows(t, rng, 2, 12, 36, 50, 80, 0.4);
                     break;
                 case Material::Plaster:
                     std::fill(t.begin(), t.end(), 175.0f);
                     add_octaves(t, rng, 4, 14.0f, 0.8f);
                     add_blobs(t, rng, 40, 3.0f, 12.0f, 25.0f);
-                    add_windows(t, rng, 2, 2, 40, 74, 24, true);
+                    add_drawn_windows(t, rng, 2, 12, 36, 50, 80, 0.7);
                     break;
                 case Material::Shopfront:
                     std::fill(t.begin(), t.end(), 140.0f);
@@ -258,7 +311,7 @@ public:
                     add_glass_streaks(t, rng, 10, 6, 236, 78);
                     for (int k = 0; k < 5; ++k)  // sign lettering blocks
                         fill_rect(t, 20 + k * 44, 92, 30, 14, static_cast<float>(rng.uniform(20, 250)));
-                    add_windows(t, rng, 3, 1, 44, 60, 140, true);
+                    add_drawn_windows(t, rng, 1, 140, 140, 44, 70, 0.7);
                     break;
                 case Material::CarBody:
                     std::fill(t.begin(), t.end(), 150.0f);
@@ -308,8 +361,10 @@ public:
         }
     }
 
-    /// The tile of material `m`.
-    [[nodiscard]] const TextureTile& tile(Material m) const noexcept { return tiles_[static_cast<std::size_t>(m)]; }
+    /// Variant `variant` (taken modulo kTextureVariants) of material `m`'s tile.
+    [[nodiscard]] const TextureTile& tile(Material m, std::uint8_t variant = 0) const noexcept {
+        return tiles_[static_cast<std::size_t>(m) * kTextureVariants + variant % kTextureVariants];
+    }
 
 private:
     std::vector<TextureTile> tiles_;
