@@ -58,6 +58,15 @@ TEST_CASE("a written simulated tree loads through the odometry loader and the tr
     const auto summary = kitti::write_simulated_sequence(simulator, root, "04");
     CHECK(summary.frames == 3);
     CHECK(summary.labels > 0);
+    // stamped with the simulator's version; a folder without a stamp or with a foreign one reads 0
+    CHECK(kitti::simulated_version(root / "sequences" / "04") == sim::kSimulatorVersion);
+    CHECK(kitti::simulated_version(root / "sequences" / "no such") == 0);
+    {
+        const fs::path odd = fresh_dir("stamp");
+        std::ofstream(odd / "simulator.txt") << "someone else's 7\n";
+        CHECK(kitti::simulated_version(odd) == 0);
+        fs::remove_all(odd);
+    }
 
     const kitti::OdometrySequence seq = kitti::load_odometry_sequence(root, "04");
     REQUIRE(seq.size() == 3);

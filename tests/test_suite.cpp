@@ -357,6 +357,21 @@ TEST_CASE("the suite plan: simulations then runs, the right flags, resume of com
     CHECK(resumed.run[0].mode == "full");
     CHECK(resumed.run[1].mode == "cfp");
 
+    // seed 2's sequence rendered by another simulator: rendered again, replacing it, and every
+    // run on it done again although its JSON is complete
+    state.data_stale = [](const fs::path& dir) { return dir.filename() == "parked_s2_f20"; };
+    state.data_ready = [](const fs::path&) { return false; };
+    const SuitePlan stale = plan_suite(spec, paths, state);
+    REQUIRE(stale.simulate.size() == 1);
+    CHECK(stale.simulations_stale == 1);
+    CHECK(stale.simulate[0].command ==
+          "build/release/bin/mlpslam --quiet simulate --out build/suite/data/parked_s2_f20.tmp --seq 00 --scenario parked "
+          "--frames 20 --seed 2 > /dev/null && rm -rf build/suite/data/parked_s2_f20 && mv -T "
+          "build/suite/data/parked_s2_f20.tmp build/suite/data/parked_s2_f20");
+    CHECK(stale.runs_done == 4 + 1);  // seed 1 and the drive's full
+    REQUIRE(stale.run.size() == 4 + 3);
+    for (std::size_t i = 0; i < 4; ++i) CHECK(stale.run[i].replicate == 2);
+
     // paths with blanks are quoted for the shell; the repo root prefixes model and fit-on
     SuitePlanPaths odd = paths;
     odd.data = "my data";

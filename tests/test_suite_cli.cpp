@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include <mlpslam/opencv/box_plot.hpp>
+#include <mlpslam/sim/sequence.hpp>
 #include <nlohmann/json.hpp>
 
 #include <opencv2/core.hpp>
@@ -207,6 +208,8 @@ TEST_CASE("mlpslam suite plan: one shell line per job, completed runs and presen
     for (const char* mode : {"none", "mlp", "epipolar"}) write_run(runs, "parked", 1, mode, 1.0);
     write_text(runs / "parked" / "2" / "none.json", "{\"ate_rmse_m\": 1");
     write_text(data / "parked_s2_f20" / "poses" / "00.txt", "1 0 0 0 0 1 0 0 0 0 1 0\n");
+    const fs::path stamp = data / "parked_s2_f20" / "sequences" / "00" / "simulator.txt";
+    write_text(stamp, "mlpslam simulator " + std::to_string(sim::kSimulatorVersion) + "\n");
     REQUIRE(run_cli(args, out, err) == 0);
     CHECK(out.find("simulate --out") == std::string::npos);
     CHECK(out.find("--kitti-odom " + (data / "parked_s1_f20").string()) == std::string::npos);
@@ -217,5 +220,13 @@ TEST_CASE("mlpslam suite plan: one shell line per job, completed runs and presen
     REQUIRE(run_cli({"suite", "plan", "--suite", suite.string(), "--data", data.string(), "--runs", runs.string()}, out,
                     err) == 0);
     CHECK_THAT(err, Contains("0 simulations and 6 runs to do (3 of 9 runs complete)"));
+
+    // seed 2's sequence rendered by an older simulator: rendered again, replacing it, with its runs
+    write_text(stamp, "mlpslam simulator 1\n");
+    REQUIRE(run_cli({"suite", "plan", "--suite", suite.string(), "--data", data.string(), "--runs", runs.string()}, out,
+                    err) == 0);
+    CHECK_THAT(out, Contains("--seed 2 > /dev/null && rm -rf " + (data / "parked_s2_f20").string() + " && mv -T "));
+    CHECK_THAT(err, Contains("1 simulations and 6 runs to do (3 of 9 runs complete)"));
+    CHECK_THAT(err, Contains("1 sequence(s) rendered by another simulator version"));
     fs::remove_all(dir);
 }

@@ -10,6 +10,7 @@
 #include <mlpslam/error.hpp>
 #include <mlpslam/eval/suite.hpp>
 #include <mlpslam/io/atomic_file.hpp>
+#include <mlpslam/kitti/sim_writer.hpp>
 #include <mlpslam/io/text_reader.hpp>
 #include <mlpslam/opencv/box_plot.hpp>
 #include <mlpslam/opencv/draw.hpp>
@@ -125,15 +126,21 @@ void run_plan(Context& context, const SuiteOptions& o) {
             return false;  // cut short or of another suite: run it again
         }
     };
-    state.data_ready = [](const fs::path& dir) {
+    auto rendered = [](const fs::path& dir) {
         std::error_code ec;
         return fs::is_regular_file(dir / "poses" / "00.txt", ec);
     };
+    auto current = [](const fs::path& dir) { return kitti::simulated_version(dir / "sequences" / "00") == sim::kSimulatorVersion; };
+    state.data_ready = [=](const fs::path& dir) { return rendered(dir) && current(dir); };
+    state.data_stale = [=](const fs::path& dir) { return rendered(dir) && !current(dir); };
     const eval::SuitePlan plan = eval::plan_suite(spec, paths, state);
     context.out << plan.text();
     if (context.quiet) return;
     context.err << "mlpslam suite plan: " << plan.simulate.size() << " simulations and " << plan.run.size()
                 << " runs to do (" << plan.runs_done << " of " << spec.run_count() << " runs complete)\n";
+    if (plan.simulations_stale > 0)
+        context.err << "mlpslam suite plan: " << plan.simulations_stale << " sequence(s) rendered by another simulator version (not "
+                    << sim::kSimulatorVersion << "): rendered again, with all their runs\n";
     std::error_code ec;
     for (const eval::SuiteEntry& e : spec.entries)
         if (e.is_drive() && !fs::is_directory(fs::path(o.kitti_raw_root) / e.date_dir / e.name, ec))

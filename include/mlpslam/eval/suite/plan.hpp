@@ -12,7 +12,9 @@
 /// different lengths never share a folder. Every output appears whole or not at all: a sequence
 /// is simulated into NAME.tmp and renamed, a run's JSON goes to MODE.json.tmp and is renamed once
 /// the run succeeded. A run whose JSON is complete (the caller's predicate) is left out, and so is
-/// a simulation no remaining run needs or whose folder is there. Eigen/std only.
+/// a simulation no remaining run needs or whose folder is there; a sequence the caller calls stale
+/// (rendered by another simulator version) is rendered again, replacing it, with every run on it.
+/// Eigen/std only.
 
 #include <mlpslam/eval/suite/spec.hpp>
 #include <mlpslam/pipeline/modes.hpp>
@@ -43,8 +45,11 @@ struct SuitePlanState {
     std::function<bool(const SuiteEntry& entry, std::uint64_t replicate, FilterMode mode,
                        const std::filesystem::path& json)>
         run_done;
-    /// True when the simulated sequence `dir` is there.
+    /// True when the simulated sequence `dir` is there (and current).
     std::function<bool(const std::filesystem::path& dir)> data_ready;
+    /// True when `dir` holds a sequence rendered by another simulator version: it is rendered
+    /// again and every run on it is done again, complete or not.
+    std::function<bool(const std::filesystem::path& dir)> data_stale;
 };
 
 enum class SuiteJobKind : std::uint8_t { Simulate, Run };
@@ -65,6 +70,7 @@ struct SuitePlan {
     std::vector<SuiteJob> run;
     std::size_t runs_done = 0;         ///< runs left out as complete
     std::size_t simulations_done = 0;  ///< sequences left out (there, or no run needs them)
+    std::size_t simulations_stale = 0; ///< sequences of another simulator version, rendered again
 
     /// `# simulate`, one line per simulation, `# run`, one line per run.
     [[nodiscard]] std::string text() const {
@@ -120,9 +126,10 @@ struct SuitePlan {
         for (std::uint64_t rep : e.replicates) {
             std::size_t remaining = 0;
             const fs::path seq = e.is_drive() ? fs::path() : suite_sequence_dir(paths.data, e, rep);
+            const bool stale = !e.is_drive() && state.data_stale && state.data_stale(seq);
             for (FilterMode mode : spec.modes) {
                 const fs::path json = suite_run_json(paths.runs, e, rep, mode);
-                if (state.run_done && state.run_done(e, rep, mode, json)) {
+                if (!stale && state.run_done && state.run_done(e, rep, mode, json)) {
                     ++plan.runs_done;
                     continue;
                 }
@@ -144,15 +151,16 @@ struct SuitePlan {
                 plan.run.push_back({SuiteJobKind::Run, e.name, rep, std::string(to_string(mode)), json, std::move(c)});
             }
             if (e.is_drive()) continue;
-            if (remaining == 0 || (state.data_ready && state.data_ready(seq))) {
+            if (!stale && (remaining == 0 || (state.data_ready && state.data_ready(seq)))) {
                 ++plan.simulations_done;
                 continue;
             }
+            plan.simulations_stale += stale;
             fs::path tmp = seq;
             tmp += ".tmp";
             std::string c = bin + " --quiet simulate --out " + q(tmp) + " --seq 00 --scenario " + shell_quote(e.name) +
-                            " --frames " + std::to_string(e.frames) + " --seed " + std::to_string(rep) +
-                            " > /dev/null && mv -T " + q(tmp) + " " + q(seq);
+                            " --frames " + std::to_string(e.frames) + " --seed " + std::to_string(rep) + " > /dev/null && " +
+                            (stale ? "rm -rf " + q(seq) + " && " : std::string()) + "mv -T " + q(tmp) + " " + q(seq);
             plan.simulate.push_back({SuiteJobKind::Simulate, e.name, rep, {}, seq, std::move(c)});
         }
     return plan;
