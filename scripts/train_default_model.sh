@@ -19,8 +19,8 @@ rm -rf "$data"
 sim_generate "$bin" "$data" train
 sim_generate "$bin" "$data" train_noisy
 # The decision threshold chosen for the pose on the suite's training streets by
-# scripts/choose_threshold.sh (docs/data/threshold/choice.json: 0.6, median ATE / none 0.903
-# against 0.968 at 0.5); stored in the model with the temperature fitted on the validation parts
+# scripts/choose_threshold.sh (docs/data/threshold/choice.json: 0.6, median ATE / none 0.964
+# against 0.975 at 0.5; simulator version 2); stored in the model with the temperature fitted on the validation parts
 # (`mlpslam calibrate`). Empty: the argmax (0.5), the model written as trained.
 threshold="0.6"
 mapfile -t split < <(default_model_split "$data")
