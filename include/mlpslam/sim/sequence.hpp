@@ -26,9 +26,10 @@ namespace mlpslam::sim {
 /// The simulator's rendering version, raised whenever a change makes a seed render other images,
 /// labels or poses, so that sequences rendered before (the suite's, the training streets') are
 /// known to be stale (kitti::write_simulated_sequence stamps it, the suite's plan renders a
-/// sequence of another version again). 2: eight tile variants per material and drawn window
-/// layouts (no street repeats itself); 1: one periodic tile per material.
-inline constexpr int kSimulatorVersion = 2;
+/// sequence of another version again). 3: overtake's facades plain (only overtake's sequences
+/// differ from version 2); 2: eight tile variants per material and drawn window layouts (no
+/// street repeats itself); 1: one periodic tile per material.
+inline constexpr int kSimulatorVersion = 3;
 
 /// What to simulate.
 struct SimConfig {

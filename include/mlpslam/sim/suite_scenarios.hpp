@@ -153,6 +153,10 @@ inline constexpr std::array<ObjectClass, 4> kBigVehicles{ObjectClass::Van, Objec
     World w;
     StreetLayout& lay = w.layout;
     lay.lanes_per_direction = 2, lay.lane_width_m = 3.2, lay.parking_m = 0.0, lay.setback_m = 3.0;
+    // Plain facades (since simulator version 3): with textured ones drawn per building the street
+    // gave a tracker enough static corners that the overtakers no longer hurt it (none 1.14 x
+    // oracle over the suite's seeds, against the purpose's 1.5 x).
+    lay.facades = Material::Render, lay.tree_share = 0.3, lay.sidewalk_gap_scale = 1.6;
     w.ego.cruise_mps = rng.uniform(8.5, 10.5);
     w.ego.lateral_m = -1.5 * lay.lane_width_m;
     w.ego_phase = rng.uniform(0, 6.283);
