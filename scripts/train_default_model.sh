@@ -19,10 +19,10 @@ rm -rf "$data"
 sim_generate "$bin" "$data" train
 sim_generate "$bin" "$data" train_noisy
 # The decision threshold chosen for the pose on the suite's training streets by
-# scripts/choose_threshold.sh (docs/data/threshold/choice.json: 0.6, median ATE / none 0.964
-# against 0.975 at 0.5; simulator version 2); stored in the model with the temperature fitted on the validation parts
-# (`mlpslam calibrate`). Empty: the argmax (0.5), the model written as trained.
-threshold="0.6"
+# scripts/choose_threshold.sh (docs/data/threshold/choice.json: 0.5, median ATE / none 0.938
+# against 0.964 at 0.6; simulator version 3); stored in the model with the temperature fitted on
+# the validation parts (`mlpslam calibrate`). Empty: the argmax (0.5), the model written as trained.
+threshold="0.5"
 mapfile -t split < <(default_model_split "$data")
 "$bin" --quiet train "${split[@]}" \
   --context-features depth_z,depth_robust_z,box_u,box_v,depth_m,group_size \

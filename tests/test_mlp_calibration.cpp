@@ -155,7 +155,12 @@ TEST_CASE("MLP weights file: an operating point is version 3, without one versio
         CHECK(m.temperature.has_value() == with_operating_point);
         CHECK(m.threshold.has_value() == with_operating_point);
         if (with_operating_point) {
-            CHECK(*m.threshold == 0.6f);
+            // the threshold the protocol chose (docs/data/threshold/choice.json, "choice": t)
+            std::ifstream choice_file(std::filesystem::path(MLPSLAM_SOURCE_DIR) / "docs" / "data" / "threshold" / "choice.json");
+            const std::string choice{std::istreambuf_iterator<char>(choice_file), std::istreambuf_iterator<char>()};
+            const auto at = choice.find("\"choice\": ");
+            REQUIRE(at != std::string::npos);
+            CHECK(*m.threshold == std::stof(choice.substr(at + 10)));
             CHECK(*m.temperature > 1.0f);
             CHECK_THAT(bytes, Catch::StartsWith("mlpslam-mlp 3\n"));
         }
