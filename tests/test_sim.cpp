@@ -230,9 +230,7 @@ TEST_CASE("simulator textures: every material has distinct variants and a street
     for (const auto& chunk : street.chunks)
         for (const auto& p : chunk) {
             if (p.material == sim::Material::Asphalt) ++asphalt[p.variant];
-            const bool windows = p.material == sim::Material::Brick || p.material == sim::Material::Plaster ||
-                                 p.material == sim::Material::Shopfront;
-            if (!windows || p.edge_a.z() != 0.0 || p.edge_a.norm() < 1e-9) continue;
+            if (!sim::has_windows(p.material) || p.edge_a.z() != 0.0 || p.edge_a.norm() < 1e-9) continue;
             const std::pair<float, float> key{p.gain, p.bias};
             const Building b{p.variant, p.tex_a.x() / static_cast<float>(p.edge_a.norm())};
             const auto it = std::find_if(buildings.begin(), buildings.end(), [&](const auto& e) { return e.first == key; });

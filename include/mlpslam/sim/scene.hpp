@@ -51,17 +51,20 @@ struct Primitive {
     return static_cast<float>(0.62 + 0.25 * std::max(0.0, n.dot(sun)) + 0.13 * std::max(0.0, n.z()));
 }
 
+/// A primitive's tile variant drawn from its texture origin (texture_variant).
+inline constexpr int kAnyVariant = -1;
+
 /// A parallelogram from `origin` along `edge_a` (texture u) and `edge_b` (texture v), texture
-/// origin `tex0` in metres, the tile variant drawn from that origin; the texture stretched by
-/// 1 / `tex_scale` (tex_scale texture metres per metre of surface); gain includes the shade of
-/// its normal.
+/// origin `tex0` in metres, on tile `variant` (kAnyVariant: drawn from that origin); the texture
+/// stretched by 1 / `tex_scale` (tex_scale texture metres per metre of surface); gain includes
+/// the shade of its normal.
 [[nodiscard]] inline Primitive make_quad(const Eigen::Vector3d& origin, const Eigen::Vector3d& edge_a,
                                          const Eigen::Vector3d& edge_b, Material m, Eigen::Vector2f tex0, float gain,
-                                         float bias, float tex_scale = 1.0f) {
+                                         float bias, float tex_scale = 1.0f, int variant = kAnyVariant) {
     Primitive p;
     p.origin = origin, p.edge_a = edge_a, p.edge_b = edge_b;
     p.material = m;
-    p.variant = texture_variant(tex0.x(), tex0.y(), m);
+    p.variant = variant == kAnyVariant ? texture_variant(tex0.x(), tex0.y(), m) : static_cast<std::uint8_t>(variant);
     p.tex0 = reduce_texture_origin(tex_scale * tex0.x(), tex_scale * tex0.y(), m);
     p.tex_a = {tex_scale * static_cast<float>(edge_a.norm()), 0.0f};
     p.tex_b = {0.0f, tex_scale * static_cast<float>(edge_b.norm())};

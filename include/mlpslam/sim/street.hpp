@@ -67,10 +67,8 @@ inline void ground_strip(std::vector<Primitive>& out, const Centreline& road, do
 /// Tile variant of a whole building: the materials with windows keep one variant over the
 /// building's pieces (a facade's window rows do not change every 4 m); the others (plain render,
 /// tree lines, kerbs) draw one per piece (kAnyVariant).
-inline constexpr int kAnyVariant = -1;
 [[nodiscard]] inline int building_variant(Material m, double tex_offset, double d) noexcept {
-    const bool windows = m == Material::Brick || m == Material::Plaster || m == Material::Shopfront;
-    return windows ? texture_variant(tex_offset, d, m) : kAnyVariant;
+    return has_windows(m) ? texture_variant(tex_offset, d, m) : kAnyVariant;
 }
 
 /// A vertical wall from ground point p to q, z in [z0, z0 + h], whose front faces `facing`, on
@@ -80,8 +78,7 @@ inline void wall(std::vector<Primitive>& out, Eigen::Vector3d p, Eigen::Vector3d
                  float tex_scale = 1.0f) {
     if ((q - p).dot(Eigen::Vector3d::UnitZ().cross(facing)) < 0) std::swap(p, q);
     p.z() = q.z() = z0;
-    out.push_back(make_quad(p, q - p, Eigen::Vector3d(0, 0, h), m, {tex_u, static_cast<float>(z0)}, gain, bias, tex_scale));
-    if (variant != kAnyVariant) out.back().variant = static_cast<std::uint8_t>(variant);
+    out.push_back(make_quad(p, q - p, Eigen::Vector3d(0, 0, h), m, {tex_u, static_cast<float>(z0)}, gain, bias, tex_scale, variant));
 }
 
 /// A facade (or kerb face) along the road at lateral offset d from sa to sb, facing the road, in
@@ -97,9 +94,8 @@ inline void facade(StaticWorld& w, const Centreline& road, double sa, double sb,
         const Eigen::Vector3d up(0, 0, h);
         auto& out = w.at(s);
         const float u = d < 0 ? static_cast<float>(-e) + tex_offset : static_cast<float>(s) + tex_offset;
-        if (d < 0) out.push_back(make_quad(pb, pa - pb, up, m, {u, static_cast<float>(z0)}, gain, bias, tex_scale));
-        else out.push_back(make_quad(pa, pb - pa, up, m, {u, static_cast<float>(z0)}, gain, bias, tex_scale));
-        if (variant != kAnyVariant) out.back().variant = static_cast<std::uint8_t>(variant);
+        if (d < 0) out.push_back(make_quad(pb, pa - pb, up, m, {u, static_cast<float>(z0)}, gain, bias, tex_scale, variant));
+        else out.push_back(make_quad(pa, pb - pa, up, m, {u, static_cast<float>(z0)}, gain, bias, tex_scale, variant));
     }
 }
 

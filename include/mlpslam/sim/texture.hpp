@@ -28,6 +28,11 @@ enum class Material : std::uint8_t {
 };
 
 inline constexpr int kMaterialCount = static_cast<int>(Material::Count);
+
+/// The facade materials whose tiles carry windows (a building of one keeps one tile variant).
+[[nodiscard]] constexpr bool has_windows(Material m) noexcept {
+    return m == Material::Brick || m == Material::Plaster || m == Material::Shopfront;
+}
 inline constexpr int kTileBits = 8;
 inline constexpr int kTileSize = 1 << kTileBits;  ///< texels per tile side at mip level 0
 inline constexpr int kTileLevels = kTileBits - 2;  ///< mip levels 0..5 (256 .. 8 texels)
