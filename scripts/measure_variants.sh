@@ -3,7 +3,8 @@
 # (data/suites/default.txt unless --suite) and on its real drive at its start frames, one
 # `mlpslam run --threads 1 --json` each, N at a time, into OUT/NAME/REPLICATE/VARIANT.json (the
 # suite's layout, so the suite's own runs in docs/data/suite/ are the baseline beside them). A run
-# whose JSON exists is not done again.
+# whose JSON exists is not done again, unless its sequence was rendered again by another
+# simulator version since (the sequence's simulator.txt is kept beside its runs).
 #
 #   bash scripts/measure_variants.sh --out DIR [--jobs N] [--suite FILE] VARIANT=FLAGS [VARIANT=FLAGS ...]
 #
@@ -58,6 +59,13 @@ while read -r kind name seeds frames _; do
   for s in $(seq "$lo" "${hi:-$lo}"); do
     seqdir=$data/${name}_s${s}_f${frames}
     [[ -d $seqdir ]] || { echo "measure_variants.sh: $seqdir missing (run scripts/bench_suite.sh --suite $suite first)" >&2; exit 1; }
+    # the sequence's simulator stamp is kept beside its runs: runs on another version are done again
+    stamp=$seqdir/sequences/00/simulator.txt
+    if [[ -d $out/$name/$s ]] && ! cmp -s "$stamp" "$out/$name/$s/simulator.txt"; then
+      echo "measure_variants.sh: $out/$name/$s ran on another simulator version than $stamp: done again" >&2
+      rm -rf "${out:?}/$name/$s"
+    fi
+    mkdir -p "$out/$name/$s" && cp "$stamp" "$out/$name/$s/simulator.txt"
     for v in "${variants[@]}"; do queue "$name" "$s" "$name" "$v" --kitti-odom "$seqdir" --seq 00; done
   done
 done < "$suite"

@@ -14,7 +14,9 @@
 # untouched build, oracle, boxdrop, ... the filters inside it), a mode whose
 # OUT/NAME_sS_fF/MODE already holds --runs runs is kept; otherwise its runs are done one at a
 # time (ORB-SLAM2 paced at the frame rate, as stereo_kitti), and only each run's run.json and the
-# sequence's summary.json are kept (the trajectories and logs are deleted). Progress on stderr;
+# sequence's summary.json are kept (the trajectories and logs are deleted), with the sequence's
+# simulator.txt: when the sequence is rendered again by another simulator version, its runs are
+# done again. Progress on stderr;
 # then the table of scripts/orbslam2_suite_table.py.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
@@ -56,6 +58,13 @@ bash "$repo/scripts/orbslam2_host.sh" "$peers/ORB_SLAM2-f2e6f51.tar.gz" "$peers/
 start=$SECONDS k=0
 for seq in "${sequences[@]}"; do
   k=$((k + 1))
+  # runs on a sequence of another simulator version (its stamp, kept beside the runs) are stale:
+  # all of them are done again
+  stamp="$data/$seq/sequences/00/simulator.txt"
+  if [ -d "$out/$seq" ] && ! cmp -s "$stamp" "$out/$seq/simulator.txt"; then
+    echo "[$k/${#sequences[@]}] $seq: its runs are of another simulator version than $stamp: done again" >&2
+    rm -rf "${out:?}/$seq"
+  fi
   for mode in $modes; do
     have=0
     [ -d "$out/$seq/$mode" ] && have=$(find "$out/$seq/$mode" -name run.json | wc -l)
@@ -69,6 +78,7 @@ for seq in "${sequences[@]}"; do
     bash "$repo/scripts/orbslam2_host.sh" "$peers/ORB_SLAM2-f2e6f51.tar.gz" "$peers/vocabulary.txt.gz" "$build" \
       --odometry "$data/$seq" --sequence 00 --modes "$mode" --runs $((runs - have)) --out "$work" 2>> "$build/suite.log" >/dev/null
     mkdir -p "$out/$seq/$mode"
+    cp "$stamp" "$out/$seq/simulator.txt"
     n=$have
     for r in $(seq 1 $((runs - have))); do
       n=$((n + 1))

@@ -59,7 +59,7 @@ TEST_CASE("a written simulated tree loads through the odometry loader and the tr
     CHECK(summary.frames == 3);
     CHECK(summary.labels > 0);
     // stamped with the simulator's version; a folder without a stamp or with a foreign one reads 0
-    CHECK(kitti::simulated_version(root / "sequences" / "04") == sim::kSimulatorVersion);
+    CHECK(kitti::simulated_version(root / "sequences" / "04") == sim::simulator_version(sim::Scenario::Junction));
     CHECK(kitti::simulated_version(root / "sequences" / "no such") == 0);
     {
         const fs::path odd = fresh_dir("stamp");

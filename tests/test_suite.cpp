@@ -347,7 +347,10 @@ TEST_CASE("the suite plan: simulations then runs, the right flags, resume of com
         if (e.is_drive()) return mode == FilterMode::Full;
         return rep == 1 || mode == FilterMode::None || mode == FilterMode::ClassifierOnly;
     };
-    state.data_ready = [](const fs::path& dir) { return dir.filename() == "parked_s2_f20"; };
+    state.sequence = [](const SuiteEntry& e, const fs::path& dir) {
+        CHECK(e.name == "parked");
+        return dir.filename() == "parked_s2_f20" ? SequenceState::Current : SequenceState::Missing;
+    };
     const SuitePlan resumed = plan_suite(spec, paths, state);
     CHECK(resumed.simulate.empty());      // seed 1 needs no run, seed 2's sequence is there
     CHECK(resumed.simulations_done == 2);
@@ -359,8 +362,9 @@ TEST_CASE("the suite plan: simulations then runs, the right flags, resume of com
 
     // seed 2's sequence rendered by another simulator: rendered again, replacing it, and every
     // run on it done again although its JSON is complete
-    state.data_stale = [](const fs::path& dir) { return dir.filename() == "parked_s2_f20"; };
-    state.data_ready = [](const fs::path&) { return false; };
+    state.sequence = [](const SuiteEntry&, const fs::path& dir) {
+        return dir.filename() == "parked_s2_f20" ? SequenceState::Stale : SequenceState::Missing;
+    };
     const SuitePlan stale = plan_suite(spec, paths, state);
     REQUIRE(stale.simulate.size() == 1);
     CHECK(stale.simulations_stale == 1);

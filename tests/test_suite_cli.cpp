@@ -209,7 +209,7 @@ TEST_CASE("mlpslam suite plan: one shell line per job, completed runs and presen
     write_text(runs / "parked" / "2" / "none.json", "{\"ate_rmse_m\": 1");
     write_text(data / "parked_s2_f20" / "poses" / "00.txt", "1 0 0 0 0 1 0 0 0 0 1 0\n");
     const fs::path stamp = data / "parked_s2_f20" / "sequences" / "00" / "simulator.txt";
-    write_text(stamp, "mlpslam simulator " + std::to_string(sim::kSimulatorVersion) + "\n");
+    write_text(stamp, "mlpslam simulator " + std::to_string(sim::simulator_version(sim::Scenario::Parked)) + "\n");
     REQUIRE(run_cli(args, out, err) == 0);
     CHECK(out.find("simulate --out") == std::string::npos);
     CHECK(out.find("--kitti-odom " + (data / "parked_s1_f20").string()) == std::string::npos);
@@ -227,6 +227,6 @@ TEST_CASE("mlpslam suite plan: one shell line per job, completed runs and presen
                     err) == 0);
     CHECK_THAT(out, Contains("--seed 2 > /dev/null && rm -rf " + (data / "parked_s2_f20").string() + " && mv -T "));
     CHECK_THAT(err, Contains("1 simulations and 6 runs to do (3 of 9 runs complete)"));
-    CHECK_THAT(err, Contains("1 sequence(s) rendered by another simulator version"));
+    CHECK_THAT(err, Contains("1 sequence(s) rendered by another version of their scenario's simulator"));
     fs::remove_all(dir);
 }

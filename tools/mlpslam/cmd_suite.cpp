@@ -126,21 +126,21 @@ void run_plan(Context& context, const SuiteOptions& o) {
             return false;  // cut short or of another suite: run it again
         }
     };
-    auto rendered = [](const fs::path& dir) {
+    state.sequence = [](const eval::SuiteEntry& e, const fs::path& dir) {
         std::error_code ec;
-        return fs::is_regular_file(dir / "poses" / "00.txt", ec);
+        if (!fs::is_regular_file(dir / "poses" / "00.txt", ec)) return eval::SequenceState::Missing;
+        const std::optional<sim::Scenario> scenario = sim::parse_scenario(e.name);
+        const bool current = scenario && kitti::simulated_version(dir / "sequences" / "00") == sim::simulator_version(*scenario);
+        return current ? eval::SequenceState::Current : eval::SequenceState::Stale;
     };
-    auto current = [](const fs::path& dir) { return kitti::simulated_version(dir / "sequences" / "00") == sim::kSimulatorVersion; };
-    state.data_ready = [=](const fs::path& dir) { return rendered(dir) && current(dir); };
-    state.data_stale = [=](const fs::path& dir) { return rendered(dir) && !current(dir); };
     const eval::SuitePlan plan = eval::plan_suite(spec, paths, state);
     context.out << plan.text();
     if (context.quiet) return;
     context.err << "mlpslam suite plan: " << plan.simulate.size() << " simulations and " << plan.run.size()
                 << " runs to do (" << plan.runs_done << " of " << spec.run_count() << " runs complete)\n";
     if (plan.simulations_stale > 0)
-        context.err << "mlpslam suite plan: " << plan.simulations_stale << " sequence(s) rendered by another simulator version (not "
-                    << sim::kSimulatorVersion << "): rendered again, with all their runs\n";
+        context.err << "mlpslam suite plan: " << plan.simulations_stale << " sequence(s) rendered by another version of their scenario's simulator "
+                       "(sim::kScenarioVersions): rendered again, with all their runs\n";
     std::error_code ec;
     for (const eval::SuiteEntry& e : spec.entries)
         if (e.is_drive() && !fs::is_directory(fs::path(o.kitti_raw_root) / e.date_dir / e.name, ec))

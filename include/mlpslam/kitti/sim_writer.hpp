@@ -9,7 +9,7 @@
 ///   ROOT/sequences/NAME/calib.txt            P0..P3 (3x4, row-major) and Tr (identity)
 ///   ROOT/sequences/NAME/times.txt            one time per frame, 10 Hz
 ///   ROOT/sequences/NAME/labels.txt           boxes in the tracking label format (kitti/tracking_labels.hpp)
-///   ROOT/sequences/NAME/simulator.txt        "mlpslam simulator V": the sim::kSimulatorVersion that rendered it
+///   ROOT/sequences/NAME/simulator.txt        "mlpslam simulator V": the scenario's sim::simulator_version
 ///   ROOT/poses/NAME.txt                      T_{camera 0 <- camera t}, 3x4 row-major, the first the identity
 ///
 /// Every file is written atomically (PNGs encoded in memory, then written). Part of mlpslam::opencv.
@@ -139,12 +139,12 @@ inline SimWriteSummary write_simulated_sequence(sim::StereoSimulator& simulator,
     write_file_atomically(s.sequence_dir / "labels.txt", text(labels));
     write_file_atomically(s.sequence_dir / "times.txt", text(times));
     write_file_atomically(root / "poses" / (name + ".txt"), text(poses));
-    const std::string stamp = "mlpslam simulator " + std::to_string(sim::kSimulatorVersion) + "\n";
+    const std::string stamp = "mlpslam simulator " + std::to_string(sim::simulator_version(simulator.config().scenario)) + "\n";
     write_file_atomically(s.sequence_dir / "simulator.txt", text(stamp));
     return s;
 }
 
-/// The sim::kSimulatorVersion that rendered the sequence in `sequence_dir` (ROOT/sequences/NAME),
+/// The sim::simulator_version that rendered the sequence in `sequence_dir` (ROOT/sequences/NAME),
 /// from its simulator.txt; 0 when the file is missing or is not a stamp (rendered before stamps,
 /// or not by this simulator).
 [[nodiscard]] inline int simulated_version(const std::filesystem::path& sequence_dir) {

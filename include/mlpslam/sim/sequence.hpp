@@ -23,13 +23,20 @@
 
 namespace mlpslam::sim {
 
-/// The simulator's rendering version, raised whenever a change makes a seed render other images,
-/// labels or poses, so that sequences rendered before (the suite's, the training streets') are
-/// known to be stale (kitti::write_simulated_sequence stamps it, the suite's plan renders a
-/// sequence of another version again). 3: overtake's facades plain (only overtake's sequences
-/// differ from version 2); 2: eight tile variants per material and drawn window layouts (no
-/// street repeats itself); 1: one periodic tile per material.
-inline constexpr int kSimulatorVersion = 3;
+/// The simulator's rendering version of each scenario (indexed as kScenarioNames), raised
+/// whenever a change makes that scenario's seeds render other images, labels or poses, so that
+/// sequences rendered before (the suite's, the training streets') are known to be stale
+/// (kitti::write_simulated_sequence stamps it, the suite's plan renders a sequence of another
+/// version again). A change to one scenario's generator raises its entry alone; a change to what
+/// they share (the renderer, the textures, the street builder) raises every entry past the
+/// highest. 4 (overtake only): slower overtakers, closer together, and a truck ahead in the ego's
+/// lane; 3: overtake's facades plain (the other scenarios render as at 2); 2: eight tile variants
+/// per material and drawn window layouts (no street repeats itself); 1: one periodic tile per
+/// material.
+inline constexpr std::array<int, kScenarioNames.size()> kScenarioVersions{3, 3, 3, 3, 3, 3, 4, 3, 3, 3};
+
+/// The version stamped on `s`'s sequences (kScenarioVersions).
+[[nodiscard]] constexpr int simulator_version(Scenario s) noexcept { return kScenarioVersions[static_cast<std::size_t>(s)]; }
 
 /// What to simulate.
 struct SimConfig {

@@ -7,8 +7,9 @@
 /// - `jam`: stop-and-go at 3.5-5 m/s; vans, buses and trucks 4-8 m ahead and alongside in the
 ///   next lane move with the ego (and move off before it), so their points agree with a standing
 ///   ego while it drives and with a moving one while it stands (movers must hurt);
-/// - `overtake`: buses, trucks and vans overtake 3.2 m to the left at 1.5-3.5 m/s more than the ego,
-///   filling the left of the image for seconds each (movers must hurt);
+/// - `overtake`: buses, trucks and vans overtake 3.2 m to the left at 1-2.5 m/s more than the ego,
+///   filling the left of the image for seconds each, while the ego follows a truck 10-16 m ahead
+///   that draws away slowly (movers must hurt);
 /// - `depot` (the prior breaks): parked buses, trucks and vans are the near texture in front of
 ///   plain facades set far back, a tram stands at a stop and a queue of cars waits at a red light;
 ///   only cyclists, pedestrians and one car move (dropping every box must hurt; a classifier that
@@ -166,18 +167,25 @@ inline constexpr std::array<ObjectClass, 4> kBigVehicles{ObjectClass::Van, Objec
     w.street = build_street(w.road, lay, w.junctions_m, length, rng);
     w.ego_states = integrate_ego(w.ego, frames, s_start);  // no stops: s = s_start + cruise * t
     add_sidewalk_pedestrians(w, rng, s_start - 10.0, length, 60.0, 0.35);
-    // Overtakers in the next lane, 2-6 m/s faster; tc is when the centre passes the camera.
+    // Overtakers in the next lane, one every 2-3 s, 1-2.5 m/s faster (since version 4: slower and
+    // closer together than version 3's 1.5-3.5 m/s every 2.5-4 s, so each fills the left of the
+    // image for longer and then stays in view ahead); tc is when the centre passes the camera.
     constexpr std::array<ObjectClass, 3> classes{ObjectClass::Bus, ObjectClass::Truck, ObjectClass::Van};
     constexpr std::array<double, 3> weights{0.45, 0.45, 0.1};
-    for (double tc = rng.uniform(0.5, 2.0); tc < duration; tc += rng.uniform(2.5, 4.0)) {
+    for (double tc = rng.uniform(0.5, 2.0); tc < duration; tc += rng.uniform(2.0, 3.0)) {
         Trajectory t;
-        t.lateral_m = -0.5 * lay.lane_width_m, t.speed_mps = w.ego.cruise_mps + rng.uniform(1.5, 3.5);
+        t.lateral_m = -0.5 * lay.lane_width_m, t.speed_mps = w.ego.cruise_mps + rng.uniform(1.0, 2.5);
         t.s0_m = s_start + (w.ego.cruise_mps - t.speed_mps) * tc;
         add_object(w, rng, pick_class(rng, classes, weights), t);
     }
-    Trajectory ahead;  // a car ahead in the ego's lane, a little faster
-    ahead.s0_m = s_start + rng.uniform(25.0, 40.0), ahead.lateral_m = w.ego.lateral_m, ahead.speed_mps = w.ego.cruise_mps + 0.8;
-    add_object(w, rng, ObjectClass::Car, ahead);
+    // The ego follows a truck 10-16 m ahead in its lane that draws away at 0.3-0.8 m/s (since
+    // version 4; before, a car 25-40 m ahead): with the overtakers beside it, ORB-SLAM2 untouched
+    // was as good as with the movers' points removed (1.02 x); its points now agree with a
+    // slower ego (docs/suite.md).
+    Trajectory ahead;
+    ahead.lateral_m = w.ego.lateral_m;
+    ahead.s0_m = s_start + rng.uniform(10.0, 16.0), ahead.speed_mps = w.ego.cruise_mps + rng.uniform(0.3, 0.8);
+    add_object(w, rng, ObjectClass::Truck, ahead);
     add_lane(w, rng, s_start + 10.0, length + 16.0 * duration, 0.5 * lay.lane_width_m, -1.0, rng.uniform(12, 16), 30, 90);
     add_lane(w, rng, s_start + 10.0, length + 16.0 * duration, 1.5 * lay.lane_width_m, -1.0, rng.uniform(12, 16), 40, 110);
     return w;

@@ -32,7 +32,7 @@ enum class Scenario : std::uint8_t {
     Static,    ///< parked cars and standing pedestrians only: no movers
     Crossing,  ///< the ego waits at a stop line while buses, trams and trucks cross 8-13 m ahead
     Jam,       ///< stop-and-go: vans, buses and trucks ahead and alongside move with the ego
-    Overtake,  ///< buses and trucks overtake close in the next lane, filling one side of the view
+    Overtake,  ///< buses and trucks overtake close in the next lane, filling one side of the view, behind a truck
     Depot,     ///< parked buses and trucks, a standing tram and a waiting queue; only small things move
     OpenRoad,  ///< a straight road through open ground, far buildings: little near texture
     OnRamp,    ///< a curve through grass behind guard rails, a tree line far off, a fast highway alongside

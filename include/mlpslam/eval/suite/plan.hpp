@@ -39,17 +39,22 @@ struct SuitePlanPaths {
     std::filesystem::path repo = ".";                            ///< the model and fit-on paths are relative to it
 };
 
+/// Where a simulated sequence stands.
+enum class SequenceState : std::uint8_t {
+    Missing,  ///< not there: rendered when a run needs it
+    Current,  ///< there, rendered by this simulator
+    Stale,    ///< there, rendered by another simulator version: rendered again, replacing it, and
+              ///< every run on it done again, complete or not
+};
+
 /// What is done already; an unset predicate means nothing is.
 struct SuitePlanState {
     /// True when the run's JSON (`json`) exists and holds a complete result.
     std::function<bool(const SuiteEntry& entry, std::uint64_t replicate, FilterMode mode,
                        const std::filesystem::path& json)>
         run_done;
-    /// True when the simulated sequence `dir` is there (and current).
-    std::function<bool(const std::filesystem::path& dir)> data_ready;
-    /// True when `dir` holds a sequence rendered by another simulator version: it is rendered
-    /// again and every run on it is done again, complete or not.
-    std::function<bool(const std::filesystem::path& dir)> data_stale;
+    /// Where the simulated sequence `dir` of `entry` stands.
+    std::function<SequenceState(const SuiteEntry& entry, const std::filesystem::path& dir)> sequence;
 };
 
 enum class SuiteJobKind : std::uint8_t { Simulate, Run };
@@ -126,7 +131,9 @@ struct SuitePlan {
         for (std::uint64_t rep : e.replicates) {
             std::size_t remaining = 0;
             const fs::path seq = e.is_drive() ? fs::path() : suite_sequence_dir(paths.data, e, rep);
-            const bool stale = !e.is_drive() && state.data_stale && state.data_stale(seq);
+            const SequenceState seq_state =
+                e.is_drive() || !state.sequence ? SequenceState::Missing : state.sequence(e, seq);
+            const bool stale = seq_state == SequenceState::Stale;
             for (FilterMode mode : spec.modes) {
                 const fs::path json = suite_run_json(paths.runs, e, rep, mode);
                 if (!stale && state.run_done && state.run_done(e, rep, mode, json)) {
@@ -151,7 +158,7 @@ struct SuitePlan {
                 plan.run.push_back({SuiteJobKind::Run, e.name, rep, std::string(to_string(mode)), json, std::move(c)});
             }
             if (e.is_drive()) continue;
-            if (!stale && (remaining == 0 || (state.data_ready && state.data_ready(seq)))) {
+            if (!stale && (remaining == 0 || seq_state == SequenceState::Current)) {
                 ++plan.simulations_done;
                 continue;
             }
