@@ -87,6 +87,33 @@ TEST_CASE("box plots: one panel per scenario, one box per mode, the expected siz
     CHECK(tinted);
     CHECK_THROWS_AS(opencv::draw_box_plots({}, 400), InvalidArgument);
     CHECK_THROWS_AS(opencv::draw_box_plots(panels, 100), InvalidArgument);
+
+    // linear from 0 while the values span under 30 x; logarithmic once one mode lost the track by
+    // metres beside runs of centimetres, where a linear axis squeezes every good run onto its floor
+    CHECK_FALSE(opencv::box_plot_log_scale(panels[0]));
+    opencv::BoxPanel lost;
+    lost.title = "overtake";
+    lost.boxes = {{"none", opencv::plot_colour(0), {36.9, 33.7, 40.1}}, {"oracle", opencv::plot_colour(1), {0.15, 0.26, 1.05}},
+                  {"full", opencv::plot_colour(2), {0.19, 0.33, 0.0, std::nan("")}}};
+    CHECK(opencv::box_plot_log_scale(lost));
+    const cv::Mat log_image = opencv::draw_box_plots(std::span<const opencv::BoxPanel>(&lost, 1), width, 300);
+    // the oracle's highest run (1.05 m) sits a third up the axis, not on its floor as on a linear
+    // one (1.05 / 46 of the height): ink in its column above the lowest fifth
+    const int oracle_x = 56 + static_cast<int>((width - 56 - 16) * 1.5 / 3.0);
+    bool raised = false;
+    for (int r = 40; r < 40 + (300 - 40 - 44) * 4 / 5 && !raised; ++r)
+        raised = log_image.at<cv::Vec3b>(r, oracle_x) != cv::Vec3b(255, 255, 255) &&
+                 log_image.at<cv::Vec3b>(r, oracle_x) != cv::Vec3b(225, 225, 225);
+    CHECK(raised);
+    lost.y_scale = opencv::AxisScale::Linear;
+    CHECK_FALSE(opencv::box_plot_log_scale(lost));
+    panels[0].y_scale = opencv::AxisScale::Log;
+    CHECK(opencv::box_plot_log_scale(panels[0]));
+    opencv::BoxPanel nothing;
+    nothing.boxes = {{"none", opencv::plot_colour(0), {0.0, std::nan("")}}};
+    CHECK_FALSE(opencv::box_plot_log_scale(nothing));
+    nothing.y_scale = opencv::AxisScale::Log;  // no positive value: still drawn, on a decade of its own
+    CHECK(opencv::draw_box_plots(std::span<const opencv::BoxPanel>(&nothing, 1), width, 300).rows == 300);
 }
 
 TEST_CASE("mlpslam suite report: Markdown, box plots, summary JSON, checks, and the exit status", "[suite][cli]") {

@@ -2,8 +2,10 @@
 /// @file opencv/box_plot.hpp
 /// Box plots drawn with OpenCV alone, in the style of plot.hpp: one panel per scenario, one box
 /// per mode (the median as a thick line, the quartiles as the box, whiskers to the minimum and
-/// maximum, every replicate as a dot), a y axis from 0 with a grid, the mode names under the
-/// boxes and a title. What `mlpslam suite report` writes. Part of mlpslam::opencv.
+/// maximum, every replicate as a dot), a y axis from 0 with a grid (logarithmic when the values
+/// span more than a factor of 30, as when one mode lost the track by metres beside runs of
+/// centimetres), the mode names under the boxes and a title. What `mlpslam suite report` writes.
+/// Part of mlpslam::opencv.
 
 #include <mlpslam/error.hpp>
 #include <mlpslam/opencv/plot.hpp>
@@ -14,7 +16,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -29,12 +33,32 @@ struct BoxSeries {
     std::vector<double> values;
 };
 
-/// One panel: a title, the y axis's name and its boxes, left to right.
+/// How a panel's y axis maps values: `Auto` is logarithmic when the largest value is more than
+/// kBoxPlotLogRatio x the smallest positive one, else linear from 0.
+enum class AxisScale : std::uint8_t { Auto, Linear, Log };
+
+/// The spread of values above which an `Auto` axis is logarithmic.
+inline constexpr double kBoxPlotLogRatio = 30.0;
+
+/// One panel: a title, the y axis's name, its scale and its boxes, left to right.
 struct BoxPanel {
     std::string title;
     std::string y_label = "ATE RMSE (m)";
+    AxisScale y_scale = AxisScale::Auto;
     std::vector<BoxSeries> boxes;
 };
+
+/// True when `panel`'s y axis is drawn logarithmic: `Log`, or `Auto` with the panel's finite
+/// positive values spanning more than kBoxPlotLogRatio. Values at or below 0 sit on the bottom
+/// of a logarithmic axis.
+[[nodiscard]] inline bool box_plot_log_scale(const BoxPanel& panel) {
+    if (panel.y_scale != AxisScale::Auto) return panel.y_scale == AxisScale::Log;
+    double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+    for (const BoxSeries& b : panel.boxes)
+        for (double v : b.values)
+            if (std::isfinite(v) && v > 0.0) lo = std::min(lo, v), hi = std::max(hi, v);
+    return hi > kBoxPlotLogRatio * lo;
+}
 
 /// The width box_plot_width gives a panel of `boxes` boxes: 84 px a box plus the margins, at least 360.
 [[nodiscard]] inline int box_plot_width(std::size_t boxes) {
@@ -53,20 +77,38 @@ struct BoxPanel {
     for (std::size_t p = 0; p < panels.size(); ++p) {
         const BoxPanel& panel = panels[p];
         const int x0 = static_cast<int>(p) * panel_width;
-        double y_max = 0.0;
+        double y_max = 0.0, y_min_positive = std::numeric_limits<double>::infinity();
         for (const BoxSeries& b : panel.boxes)
             for (double v : b.values)
-                if (std::isfinite(v)) y_max = std::max(y_max, v);
+                if (std::isfinite(v)) y_max = std::max(y_max, v), y_min_positive = v > 0.0 ? std::min(y_min_positive, v) : y_min_positive;
         if (!(y_max > 0.0)) y_max = 1.0;
-        y_max *= 1.15;  // room for the median's value above the highest whisker
+        const bool log_y = box_plot_log_scale(panel);
         const double w = panel_width - left - right, h = panel_height - top - bottom;
-        auto y_px = [&](double y) { return static_cast<int>(std::lround(top + h - std::max(y, 0.0) / y_max * h)); };
-        const double step = detail::nice_step(y_max, 6.0);
-        for (double y = 0; y <= y_max + 1e-12; y += step) {
+        // linear: 0 to 1.15 x the highest value (room for the median's value above the highest
+        // whisker); logarithmic: whole decades around the values, the same room above
+        const double log_lo = log_y ? std::floor(std::log10(std::isfinite(y_min_positive) ? y_min_positive : 0.1 * y_max)) : 0.0;
+        const double log_hi = log_y ? std::max(log_lo + 1.0, std::ceil(std::log10(1.6 * y_max))) : 0.0;
+        if (!log_y) y_max *= 1.15;
+        auto y_px = [&](double y) {
+            const double f = log_y ? (y > 0.0 ? (std::clamp(std::log10(y), log_lo, log_hi) - log_lo) / (log_hi - log_lo) : 0.0)
+                                   : std::max(y, 0.0) / y_max;
+            return static_cast<int>(std::lround(top + h - f * h));
+        };
+        auto grid_line = [&](double y, bool labelled) {
             const int v = y_px(y);
             cv::line(out, {x0 + left, v}, {x0 + panel_width - right, v}, grid, 1);
+            if (!labelled) return;
             std::snprintf(text, sizeof text, "%g", y);
             cv::putText(out, text, {x0 + 4, v + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
+        };
+        if (log_y) {
+            const bool label_all = log_hi - log_lo <= 3.0;  // 1, 2 and 5 in each decade, or the decades alone
+            for (double d = log_lo; d <= log_hi + 1e-9; d += 1.0)
+                for (double m : {1.0, 2.0, 5.0})
+                    if (d + std::log10(m) <= log_hi + 1e-9) grid_line(m * std::pow(10.0, d), m == 1.0 || label_all);
+        } else {
+            const double step = detail::nice_step(y_max, 6.0);
+            for (double y = 0; y <= y_max + 1e-12; y += step) grid_line(y, true);
         }
         cv::rectangle(out, cv::Point(x0 + left, top), cv::Point(x0 + panel_width - right, top + static_cast<int>(h)), ink, 1);
         // the title, shrunk to fit the panel; the y axis's name above its numbers
@@ -76,7 +118,8 @@ struct BoxPanel {
                cv::getTextSize(panel.title, cv::FONT_HERSHEY_SIMPLEX, title_scale, 1, &baseline).width > panel_width - left - 8)
             title_scale -= 0.05;
         cv::putText(out, panel.title, {x0 + left, 20}, cv::FONT_HERSHEY_SIMPLEX, title_scale, black, 1, cv::LINE_AA);
-        cv::putText(out, panel.y_label, {x0 + 6, top - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
+        cv::putText(out, log_y ? panel.y_label + ", log scale" : panel.y_label, {x0 + 6, top - 8}, cv::FONT_HERSHEY_SIMPLEX,
+                    0.4, ink, 1, cv::LINE_AA);
         const std::size_t n = std::max<std::size_t>(panel.boxes.size(), 1);
         const double slot = w / static_cast<double>(n);
         const int half = static_cast<int>(std::clamp(0.3 * slot, 4.0, 30.0));
