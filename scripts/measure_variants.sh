@@ -14,6 +14,7 @@
 # (docs/local_map.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/run_stamps.sh
 out=""
 jobs=2
 suite=data/suites/default.txt
@@ -59,13 +60,8 @@ while read -r kind name seeds frames _; do
   for s in $(seq "$lo" "${hi:-$lo}"); do
     seqdir=$data/${name}_s${s}_f${frames}
     [[ -d $seqdir ]] || { echo "measure_variants.sh: $seqdir missing (run scripts/bench_suite.sh --suite $suite first)" >&2; exit 1; }
-    # the sequence's simulator stamp is kept beside its runs: runs on another version are done again
-    stamp=$seqdir/sequences/00/simulator.txt
-    if [[ -d $out/$name/$s ]] && ! cmp -s "$stamp" "$out/$name/$s/simulator.txt"; then
-      echo "measure_variants.sh: $out/$name/$s ran on another simulator version than $stamp: done again" >&2
-      rm -rf "${out:?}/$name/$s"
-    fi
-    mkdir -p "$out/$name/$s" && cp "$stamp" "$out/$name/$s/simulator.txt"
+    drop_stale_runs "$out/$name/$s" "$seqdir/sequences/00/simulator.txt" measure_variants.sh
+    keep_stamp "$out/$name/$s" "$seqdir/sequences/00/simulator.txt"
     for v in "${variants[@]}"; do queue "$name" "$s" "$name" "$v" --kitti-odom "$seqdir" --seq 00; done
   done
 done < "$suite"

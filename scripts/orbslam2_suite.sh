@@ -20,6 +20,7 @@
 # then the table of scripts/orbslam2_suite_table.py.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
+source "$repo/scripts/run_stamps.sh"
 usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 [ $# -ge 1 ] || usage
 build=$1
@@ -58,13 +59,8 @@ bash "$repo/scripts/orbslam2_host.sh" "$peers/ORB_SLAM2-f2e6f51.tar.gz" "$peers/
 start=$SECONDS k=0
 for seq in "${sequences[@]}"; do
   k=$((k + 1))
-  # runs on a sequence of another simulator version (its stamp, kept beside the runs) are stale:
-  # all of them are done again
   stamp="$data/$seq/sequences/00/simulator.txt"
-  if [ -d "$out/$seq" ] && ! cmp -s "$stamp" "$out/$seq/simulator.txt"; then
-    echo "[$k/${#sequences[@]}] $seq: its runs are of another simulator version than $stamp: done again" >&2
-    rm -rf "${out:?}/$seq"
-  fi
+  drop_stale_runs "$out/$seq" "$stamp" "[$k/${#sequences[@]}] $seq"
   for mode in $modes; do
     have=0
     [ -d "$out/$seq/$mode" ] && have=$(find "$out/$seq/$mode" -name run.json | wc -l)
@@ -78,7 +74,7 @@ for seq in "${sequences[@]}"; do
     bash "$repo/scripts/orbslam2_host.sh" "$peers/ORB_SLAM2-f2e6f51.tar.gz" "$peers/vocabulary.txt.gz" "$build" \
       --odometry "$data/$seq" --sequence 00 --modes "$mode" --runs $((runs - have)) --out "$work" 2>> "$build/suite.log" >/dev/null
     mkdir -p "$out/$seq/$mode"
-    cp "$stamp" "$out/$seq/simulator.txt"
+    keep_stamp "$out/$seq" "$stamp"
     n=$have
     for r in $(seq 1 $((runs - have))); do
       n=$((n + 1))

@@ -96,17 +96,21 @@ TEST_CASE("box plots: one panel per scenario, one box per mode, the expected siz
     lost.boxes = {{"none", opencv::plot_colour(0), {36.9, 33.7, 40.1}}, {"oracle", opencv::plot_colour(1), {0.15, 0.26, 1.05}},
                   {"full", opencv::plot_colour(2), {0.19, 0.33, 0.0, std::nan("")}}};
     CHECK(opencv::box_plot_log_scale(lost));
-    const cv::Mat log_image = opencv::draw_box_plots(std::span<const opencv::BoxPanel>(&lost, 1), width, 300);
     // the oracle's highest run (1.05 m) sits a third up the axis, not on its floor as on a linear
-    // one (1.05 / 46 of the height): ink in its column above the lowest fifth
+    // one (1.05 / 46 of the height): ink in its column above the lowest fifth of the plot area
+    // (inside the frame, whose top row is ink in every image)
     const int oracle_x = 56 + static_cast<int>((width - 56 - 16) * 1.5 / 3.0);
-    bool raised = false;
-    for (int r = 40; r < 40 + (300 - 40 - 44) * 4 / 5 && !raised; ++r)
-        raised = log_image.at<cv::Vec3b>(r, oracle_x) != cv::Vec3b(255, 255, 255) &&
-                 log_image.at<cv::Vec3b>(r, oracle_x) != cv::Vec3b(225, 225, 225);
-    CHECK(raised);
+    auto raised = [&](const cv::Mat& image) {
+        for (int r = 40 + 1; r < 40 + (300 - 40 - 44) * 4 / 5; ++r) {
+            const cv::Vec3b p = image.at<cv::Vec3b>(r, oracle_x);
+            if (p != cv::Vec3b(255, 255, 255) && p != cv::Vec3b(225, 225, 225)) return true;
+        }
+        return false;
+    };
+    CHECK(raised(opencv::draw_box_plots(std::span<const opencv::BoxPanel>(&lost, 1), width, 300)));
     lost.y_scale = opencv::AxisScale::Linear;
     CHECK_FALSE(opencv::box_plot_log_scale(lost));
+    CHECK_FALSE(raised(opencv::draw_box_plots(std::span<const opencv::BoxPanel>(&lost, 1), width, 300)));
     panels[0].y_scale = opencv::AxisScale::Log;
     CHECK(opencv::box_plot_log_scale(panels[0]));
     opencv::BoxPanel nothing;

@@ -51,13 +51,25 @@ struct BoxPanel {
 /// True when `panel`'s y axis is drawn logarithmic: `Log`, or `Auto` with the panel's finite
 /// positive values spanning more than kBoxPlotLogRatio. Values at or below 0 sit on the bottom
 /// of a logarithmic axis.
-[[nodiscard]] inline bool box_plot_log_scale(const BoxPanel& panel) {
-    if (panel.y_scale != AxisScale::Auto) return panel.y_scale == AxisScale::Log;
-    double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+namespace detail {
+/// The smallest and largest finite positive values of `panel` (infinity and 0 when there is none).
+struct PositiveRange {
+    double lo = std::numeric_limits<double>::infinity();
+    double hi = 0.0;
+};
+[[nodiscard]] inline PositiveRange positive_range(const BoxPanel& panel) {
+    PositiveRange r;
     for (const BoxSeries& b : panel.boxes)
         for (double v : b.values)
-            if (std::isfinite(v) && v > 0.0) lo = std::min(lo, v), hi = std::max(hi, v);
-    return hi > kBoxPlotLogRatio * lo;
+            if (std::isfinite(v) && v > 0.0) r.lo = std::min(r.lo, v), r.hi = std::max(r.hi, v);
+    return r;
+}
+}  // namespace detail
+
+[[nodiscard]] inline bool box_plot_log_scale(const BoxPanel& panel) {
+    if (panel.y_scale != AxisScale::Auto) return panel.y_scale == AxisScale::Log;
+    const detail::PositiveRange r = detail::positive_range(panel);
+    return r.hi > kBoxPlotLogRatio * r.lo;
 }
 
 /// The width box_plot_width gives a panel of `boxes` boxes: 84 px a box plus the margins, at least 360.
@@ -77,16 +89,13 @@ struct BoxPanel {
     for (std::size_t p = 0; p < panels.size(); ++p) {
         const BoxPanel& panel = panels[p];
         const int x0 = static_cast<int>(p) * panel_width;
-        double y_max = 0.0, y_min_positive = std::numeric_limits<double>::infinity();
-        for (const BoxSeries& b : panel.boxes)
-            for (double v : b.values)
-                if (std::isfinite(v)) y_max = std::max(y_max, v), y_min_positive = v > 0.0 ? std::min(y_min_positive, v) : y_min_positive;
-        if (!(y_max > 0.0)) y_max = 1.0;
+        const detail::PositiveRange range = detail::positive_range(panel);
+        double y_max = range.hi > 0.0 ? range.hi : 1.0;
         const bool log_y = box_plot_log_scale(panel);
         const double w = panel_width - left - right, h = panel_height - top - bottom;
         // linear: 0 to 1.15 x the highest value (room for the median's value above the highest
         // whisker); logarithmic: whole decades around the values, the same room above
-        const double log_lo = log_y ? std::floor(std::log10(std::isfinite(y_min_positive) ? y_min_positive : 0.1 * y_max)) : 0.0;
+        const double log_lo = log_y ? std::floor(std::log10(std::isfinite(range.lo) ? range.lo : 0.1 * y_max)) : 0.0;
         const double log_hi = log_y ? std::max(log_lo + 1.0, std::ceil(std::log10(1.6 * y_max))) : 0.0;
         if (!log_y) y_max *= 1.15;
         auto y_px = [&](double y) {
