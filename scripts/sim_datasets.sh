@@ -10,6 +10,12 @@
 #   default_model_split DIR  the default model's sources and split flags, one argument a line,
 #                          as `mlpslam train` and `mlpslam calibrate` take them
 #
+# The traffic roles (traffic, traffic_noisy) are the suite's other street kinds (crossing, jam,
+# overtake, openroad, onramp; never depot, the street where the prior breaks) at seeds of their
+# own (31-35 and 41-45; the suite tests seeds 1-5 and chooses thresholds on 6-8): the default
+# model trains on them beside the four streets of Table 1's simulated split, which
+# scripts/make_sim_tables.sh keeps as it was.
+#
 # The *_noisy roles are labelled with the detector stand-in's boxes (`label --detector noisy
 # --detector-seed S`, the fifth field): the same truth, the rows and groups a detector gives
 # (label/detected_labels.hpp). Their streets have seeds of their own, so no row has a twin with
@@ -34,6 +40,20 @@ sim_train_noisy_sequences=(
   "train_noisy_junction junction 17 160 117"
   "train_noisy_static static 18 160 118"
 )
+sim_traffic_sequences=(
+  "traffic_crossing crossing 31 160"
+  "traffic_jam jam 32 160"
+  "traffic_overtake overtake 33 160"
+  "traffic_openroad openroad 34 160"
+  "traffic_onramp onramp 35 160"
+)
+sim_traffic_noisy_sequences=(
+  "traffic_noisy_crossing crossing 41 160 141"
+  "traffic_noisy_jam jam 42 160 142"
+  "traffic_noisy_overtake overtake 43 160 143"
+  "traffic_noisy_openroad openroad 44 160 144"
+  "traffic_noisy_onramp onramp 45 160 145"
+)
 sim_test_noisy_sequences=(
   "test_noisy_parked parked 25 100 125"
   "test_noisy_highway highway 26 100 126"
@@ -47,8 +67,10 @@ sim_sequences_of() {  # role -> the lines of that role on stdout
     test) printf '%s\n' "${sim_test_sequences[@]}" ;;
     train_noisy) printf '%s\n' "${sim_train_noisy_sequences[@]}" ;;
     test_noisy) printf '%s\n' "${sim_test_noisy_sequences[@]}" ;;
+    traffic) printf '%s\n' "${sim_traffic_sequences[@]}" ;;
+    traffic_noisy) printf '%s\n' "${sim_traffic_noisy_sequences[@]}" ;;
     all) sim_sequences_of train; sim_sequences_of test ;;
-    *) echo "sim_datasets.sh: unknown role $1 (train, test, train_noisy, test_noisy)" >&2; return 2 ;;
+    *) echo "sim_datasets.sh: unknown role $1 (train, test, train_noisy, test_noisy, traffic, traffic_noisy)" >&2; return 2 ;;
   esac
 }
 
@@ -79,6 +101,6 @@ sim_csvs() {  # role dir
 
 default_model_split() {  # dir: the simulated streets (ideal and noisy boxes) pooled, the drive, the filters, the seed
   local dir=$1
-  printf '%s\n' --data "$(sim_csvs train "$dir"),$(sim_csvs train_noisy "$dir")" \
+  printf '%s\n' --data "$(sim_csvs train "$dir"),$(sim_csvs traffic "$dir"),$(sim_csvs train_noisy "$dir"),$(sim_csvs traffic_noisy "$dir")" \
     --data data/kitti_raw_2011_09_26_0001_k1.csv --drop-ambiguous --min-motion-px 1 --seed 1
 }

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Rebuilds data/models/default.txt, the model `mlpslam run` and `mlpslam demo` use when no
 # --model is given (embedded in the program at build time), bit for bit: renders and labels the
-# eight simulated training sequences of scripts/sim_datasets.sh (fixed seeds; never the test
-# sequences), four with ideal boxes and four with the detector stand-in's (`label --detector
-# noisy`), into build/default_model_data/, then trains mlp+ with fixed seeds on their training
+# eighteen simulated training sequences of scripts/sim_datasets.sh (fixed seeds; never a test
+# sequence, never a seed of the suite, never depot): the four streets of Table 1's simulated
+# split and the suite's five traffic streets (crossing, jam, overtake, openroad, onramp), each
+# once with ideal boxes and once with the detector stand-in's (`label --detector noisy`), into
+# build/default_model_data/, then trains mlp+ with fixed seeds on their training
 # part (one pooled source) and on the real drive's K = 1 training split (each source split on its
 # own, seed 1, the Table 1 filters; the real test split is never trained on). The recipe and its
 # reasons are in data/README.md. Needs a built release tree; about 10 minutes on 2 cores.
@@ -16,13 +18,12 @@ bin=build/release/bin/mlpslam
 out=${1:-data/models/default.txt}
 data=build/default_model_data
 rm -rf "$data"
-sim_generate "$bin" "$data" train
-sim_generate "$bin" "$data" train_noisy
+for role in train traffic train_noisy traffic_noisy; do sim_generate "$bin" "$data" "$role"; done
 # The decision threshold chosen for the pose on the suite's training streets by
 # scripts/choose_threshold.sh (docs/data/threshold/choice.json: 0.5, median ATE / none 0.938
 # against 0.964 at 0.6; simulator version 3); stored in the model with the temperature fitted on
 # the validation parts (`mlpslam calibrate`). Empty: the argmax (0.5), the model written as trained.
-threshold="0.5"
+threshold="0.4"
 mapfile -t split < <(default_model_split "$data")
 "$bin" --quiet train "${split[@]}" \
   --context-features depth_z,depth_robust_z,box_u,box_v,depth_m,group_size \
