@@ -31,6 +31,9 @@ LabelledDataset two_box_frame() {
             p.v1 = p.v2;
             p.z1 = k % 5 == 4 ? static_cast<float>(depth + rng.uniform(5.0, 30.0))
                               : static_cast<float>(depth + 0.3 * rng.normal());
+            p.e_intensity = static_cast<float>(rng.uniform(0.0, 50.0));
+            p.e_epipolar_px = static_cast<float>(rng.uniform(0.0, 3.0));
+            p.e_reprojection_px2 = static_cast<float>(rng.uniform(0.0, 400.0));
             ds.append(p, std::vector<std::string>{std::to_string(track)});
         }
     };
@@ -63,6 +66,10 @@ TEST_CASE("box context: dataset rows and a live frame give the same features", "
     frame.boxes = boxes;
     DepthFilter filter;
     filter.process(frame);
+    // the errors the generator would have written for the in-box points (the rows' own)
+    REQUIRE(frame.errors.size() == ds.size());
+    for (std::size_t i = 0; i < ds.size(); ++i)
+        frame.errors[i] = ErrorFeature{ds.rows[i].e_intensity, ds.rows[i].e_epipolar_px, ds.rows[i].e_reprojection_px2, 0};
     FeatureBatch from_frame;
     BoxContextFeatures features;
     features.compute(frame, filter.box_stats(), from_frame);
@@ -73,6 +80,10 @@ TEST_CASE("box context: dataset rows and a live frame give the same features", "
             INFO("feature " << kBoxContextFeatureNames[d] << " point " << i);
             CHECK(from_frame(d, i) == Approx(from_rows(d, i)).margin(1e-5));
         }
+    // the box's median errors are the box's, the same for each of its points, and not zero here
+    const std::size_t re_row = static_cast<std::size_t>(BoxContextFeature::BoxReprojection);
+    CHECK(from_rows(re_row, 0) > 0.0f);
+    CHECK(from_rows(re_row, 0) == from_rows(re_row, 1));
     // the z-score is what DepthFilter thresholds: |z| > eta <=> Background
     const std::size_t z_row = static_cast<std::size_t>(BoxContextFeature::DepthZ);
     for (std::size_t i = 0; i < ds.size(); ++i) {
@@ -113,6 +124,29 @@ TEST_CASE("box context: hand-checked values", "[baselines][box_context]") {
     CHECK(joined(4, 3) == 13.0f);
     CHECK(parse_box_context_feature("box_v") == BoxContextFeature::BoxV);
     CHECK_THROWS_AS(parse_box_context_feature("nope"), InvalidArgument);
+    CHECK_THROWS_WITH(parse_box_context_feature("nope"), Catch::Contains("box_e_re") && Catch::Contains("box_e_d"));
+
+    // the box's median errors, over its points with a depth: e_Re 3, 0, 8, 15 (and 1000 for the
+    // point without depth, left out) -> log1p of 0, 3, 8, 15: median (log 4 + log 9) / 2;
+    // e_D 0.5, 2, 1, 4 -> 1.5; without errors both are 0
+    const std::size_t re = static_cast<std::size_t>(BoxContextFeature::BoxReprojection);
+    const std::size_t ed = static_cast<std::size_t>(BoxContextFeature::BoxEpipolar);
+    CHECK(out(re, 0) == 0.0f);
+    CHECK(out(ed, 0) == 0.0f);
+    FeatureBatch e(3, 6), with_errors;
+    const float re_values[] = {3, 0, 8, 15, 1000, 50}, ed_values[] = {0.5f, 2, 1, 4, 9, 9};
+    for (std::size_t i = 0; i < 6; ++i) e(kReprojectionFeature, i) = re_values[i], e(kEpipolarFeature, i) = ed_values[i];
+    BoxContextFeatures{}.compute({group, depth}, u, v, with_errors, e.view());
+    for (std::size_t i = 0; i < 5; ++i) {
+        INFO("point " << i);
+        CHECK(with_errors(re, i) == Approx((std::log(4.0) + std::log(9.0)) / 2.0));
+        CHECK(with_errors(ed, i) == Approx(1.5));
+        for (std::size_t d = 0; d < re; ++d) CHECK(with_errors(d, i) == out(d, i));  // the others unchanged
+    }
+    CHECK(with_errors(re, 5) == 0.0f);  // in no box
+    FeatureBatch short_errors(3, 5);
+    CHECK_THROWS_WITH(BoxContextFeatures{}.compute({group, depth}, u, v, with_errors, short_errors.view()),
+                      Catch::Contains("5 error columns"));
 }
 
 TEST_CASE("box grouping needs the track column", "[baselines][box_context]") {

@@ -203,15 +203,19 @@ TEST_CASE("batch compute and the stage form agree") {
     DepthFilter filter;
     filter.process(frame);
     g.process(frame);
-    std::size_t candidates = 0;
+    std::size_t candidates = 0, outside = 0;
     for (std::size_t i = 0; i < pts.size(); ++i) {
-        if (frame.labels[i] == PointLabel::Candidate) {
-            ++candidates;
+        INFO("point " << i << " " << to_string(frame.labels[i]));
+        if (frame.labels[i] == PointLabel::Candidate || frame.labels[i] == PointLabel::Background) {
+            candidates += frame.labels[i] == PointLabel::Candidate;
             CHECK(frame.errors[i].reprojection_px2 == batch[i].reprojection_px2);
             CHECK(frame.errors[i].epipolar_px == batch[i].epipolar_px);
         } else {
+            ++outside;  // outside every box: no errors
             CHECK(frame.errors[i].reprojection_px2 == 0.0f);
+            CHECK(frame.errors[i].epipolar_px == 0.0f);
         }
     }
     CHECK(candidates > 0);
+    CHECK(outside > 0);
 }

@@ -43,7 +43,7 @@ struct FrameData {
     // ---- results, one entry per correspondence ----
     std::vector<PointLabel> labels;
     std::vector<int> box_of_point;          ///< -1 outside every box
-    std::vector<ErrorFeature> errors;       ///< filled for Candidate points
+    std::vector<ErrorFeature> errors;       ///< filled for the in-box points (Candidate and Background)
     RigidMotion coarse_motion;              ///< T_{t<-t-1} from outside + background points
     RigidMotion fine_motion;                ///< T_{t<-t-1} from every static point
 

@@ -50,8 +50,12 @@ namespace mlpslam {
     const BoxGroups groups = box_groups(ds);
     std::vector<float> u2(ds.size()), v2(ds.size());
     for (std::size_t r = 0; r < ds.size(); ++r) u2[r] = ds.rows[r].u2, v2[r] = ds.rows[r].v2;
+    std::vector<std::size_t> all(ds.size());
+    std::iota(all.begin(), all.end(), std::size_t{0});
+    FeatureBatch errors;
+    ds.error_features(all, errors);
     FeatureBatch out;
-    BoxContextFeatures{}.compute(groups.view(), u2, v2, out);
+    BoxContextFeatures{}.compute(groups.view(), u2, v2, out, errors.view());
     return out;
 }
 

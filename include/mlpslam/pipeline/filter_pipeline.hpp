@@ -73,7 +73,7 @@ public:
     }
 
     /// Runs the mode's stages on `frame` and writes frame.labels, frame.box_of_point,
-    /// frame.errors (candidates only), frame.coarse_motion and frame.fine_motion. In the
+    /// frame.errors (in-box points only), frame.coarse_motion and frame.fine_motion. In the
     /// classifier modes each call is one frame of the evidence stage (frame.point_ids,
     /// frame.repeat_of_last_frame). When a pose
     /// fails, its motion in `frame` is the motion prior and the report says so (fine.ok false).

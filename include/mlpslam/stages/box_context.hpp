@@ -3,7 +3,9 @@
 /// What a point's box says about it: the grouping of points by box and frame (for CfpLike's
 /// depth clustering), and the per-point box-context features an MLP can take beside the three
 /// errors (`mlp+`): the depth z-score the DepthFilter looks at, its robust (median/MAD) variant,
-/// the position inside the box, the depth itself and the number of points in the box.
+/// the position inside the box, the depth itself, the number of points in the box, and the box's
+/// median errors (how the box as a whole moves against the ego motion: PointSLOT's per-object
+/// vote as an input, so a parked truck and a moving one differ by a measurement, not a prior).
 ///
 /// The same numbers come from any grouping (a labelled dataset's rows grouped by (id2, track):
 /// eval/dataset_batch.hpp) and from a live frame (DepthFilter's assignment and BoxDepthStats), so
@@ -57,20 +59,24 @@ enum class BoxContextFeature : std::uint8_t {
     BoxV,          ///< v2 relative to the box, 0 (top) .. 1 (bottom); 0.5 for zero height
     DepthM,        ///< the point's depth z1 in metres (0 when it has none)
     GroupSize,     ///< number of points in the box (valid depth or not)
+    /// median over the box's points with a valid depth of log1p(e_Re / px^2); 0 without errors
+    BoxReprojection,
+    BoxEpipolar,   ///< median over the box's points with a valid depth of e_D in px; 0 without errors
 };
 /// Number of box-context features.
-inline constexpr std::size_t kBoxContextFeatureCount = 6;
+inline constexpr std::size_t kBoxContextFeatureCount = 8;
 /// Names of the box-context features (for model files, JSON, tables).
 inline constexpr std::array<std::string_view, kBoxContextFeatureCount> kBoxContextFeatureNames{
-    "depth_z", "depth_robust_z", "box_u", "box_v", "depth_m", "group_size"};
+    "depth_z", "depth_robust_z", "box_u", "box_v", "depth_m", "group_size", "box_e_re", "box_e_d"};
 
 /// Parses a box-context feature name.
 /// @throws InvalidArgument for an unknown name.
 [[nodiscard]] inline BoxContextFeature parse_box_context_feature(std::string_view name) {
     for (std::size_t k = 0; k < kBoxContextFeatureCount; ++k)
         if (kBoxContextFeatureNames[k] == name) return static_cast<BoxContextFeature>(k);
-    throw InvalidArgument("unknown box-context feature '" + std::string(name) +
-                          "' (depth_z, depth_robust_z, box_u, box_v, depth_m, group_size)");
+    std::string known;
+    for (auto k : kBoxContextFeatureNames) (known += known.empty() ? "" : ", ") += k;
+    throw InvalidArgument("unknown box-context feature '" + std::string(name) + "' (" + known + ")");
 }
 
 /// What the box-relative position is relative to.
@@ -83,13 +89,20 @@ enum class BoxPositionReference : std::uint8_t {
 /// a warmed-up instance does not allocate.
 class BoxContextFeatures {
 public:
-    /// From a grouping (a dataset's, or any): `u2`, `v2` are the points' current pixels. Points
+    /// From a grouping (a dataset's, or any): `u2`, `v2` are the points' current pixels, `errors`
+    /// their three raw error rows (e_I, e_D, e_Re; empty: the box's median errors are 0). Points
     /// with kNoGroup get zeros. `out` becomes kBoxContextFeatureCount x n.
     /// @throws InvalidArgument when the spans' sizes differ.
-    void compute(BoxContext context, std::span<const float> u2, std::span<const float> v2, FeatureBatch& out) {
+    void compute(BoxContext context, std::span<const float> u2, std::span<const float> v2, FeatureBatch& out,
+                 FeatureView errors = {}) {
         const std::size_t n = context.size();
         if (context.depth_m.size() != n || u2.size() != n || v2.size() != n)
             throw InvalidArgument("BoxContextFeatures::compute: group, depth, u2 and v2 must have the same size");
+        if (errors.count != 0 && (errors.count != n || errors.dims < kErrorFeatureCount))
+            throw InvalidArgument("BoxContextFeatures::compute: " + std::to_string(errors.count) + " error columns of " +
+                                  std::to_string(errors.dims) + " rows for " + std::to_string(n) +
+                                  " points (give 3 rows per point, or none)");
+        set_errors(errors, n);
         std::size_t groups = 0;
         for (auto g : context.group)
             if (g != BoxContext::kNoGroup) groups = std::max<std::size_t>(groups, std::size_t{g} + 1);
@@ -116,7 +129,9 @@ public:
 
     /// From a live frame after DepthFilter: groups are frame.box_of_point, mean and standard
     /// deviation come from `stats` (DepthFilter::box_stats()), the robust statistics and the
-    /// extent from the frame's points. Points outside every box get zeros; `out` becomes
+    /// extent from the frame's points, the box's median errors from frame.errors (every in-box
+    /// point's: ErrorFeatureGenerator computes them for the Background points too; an empty
+    /// frame.errors gives 0). Points outside every box get zeros; `out` becomes
     /// kBoxContextFeatureCount x frame.correspondences.size().
     /// @throws InvalidArgument when box_of_point does not match the correspondences, or a box
     /// index is out of range of `stats`.
@@ -141,6 +156,13 @@ public:
             u_in_[i] = frame.correspondences[i].u2;
             v_in_[i] = frame.correspondences[i].v2;
         }
+        const bool has_errors = frame.errors.size() == n;
+        error_in_.resize(has_errors ? 2 * n : 0);
+        if (has_errors)
+            for (std::size_t i = 0; i < n; ++i) {
+                error_in_[i] = frame.errors[i].epipolar_px;
+                error_in_[n + i] = frame.errors[i].reprojection_px2;
+            }
         gather(group_, depth_in_, u_in_, v_in_, stats.size());
         stats_.assign(stats.size(), Stats{});
         for (std::size_t g = 0; g < stats.size(); ++g) {
@@ -159,7 +181,16 @@ private:
         double mean = 0.0, stddev = 0.0;
         double median = 0.0, mad = 0.0;
         float u_min = 0, u_max = 0, v_min = 0, v_max = 0;
+        float reprojection = 0, epipolar = 0;  // the box's median log1p(e_Re) and e_D
     };
+
+    // The e_D and e_Re of the points (error_in_: n e_D values, then n e_Re values; empty: none).
+    void set_errors(FeatureView errors, std::size_t n) {
+        error_in_.resize(errors.count == 0 ? 0 : 2 * n);
+        if (errors.count == 0) return;
+        std::copy_n(errors.row(kEpipolarFeature).data(), n, error_in_.begin());
+        std::copy_n(errors.row(kReprojectionFeature).data(), n, error_in_.begin() + static_cast<std::ptrdiff_t>(n));
+    }
 
     [[nodiscard]] std::pair<std::size_t, std::size_t> range(std::size_t g) const noexcept {
         return {offset_[g], offset_[g + 1]};
@@ -176,13 +207,18 @@ private:
         depth_.resize(offset_[groups]);
         u_.resize(offset_[groups]);
         v_.resize(offset_[groups]);
-        for (std::size_t i = 0; i < group.size(); ++i) {
+        const bool errors = !error_in_.empty();
+        epipolar_.resize(errors ? offset_[groups] : 0);
+        reprojection_.resize(errors ? offset_[groups] : 0);
+        const std::size_t n = group.size();
+        for (std::size_t i = 0; i < n; ++i) {
             const auto g = group[i];
             if (g == BoxContext::kNoGroup) continue;
             const std::size_t k = cursor_[g]++;
             depth_[k] = depth[i];
             u_[k] = u[i];
             v_[k] = v[i];
+            if (errors) epipolar_[k] = error_in_[i], reprojection_[k] = error_in_[n + i];
         }
     }
 
@@ -203,6 +239,17 @@ private:
             if (g < rectangles.size()) {
                 s.u_min = rectangles[g].box.x_min, s.u_max = rectangles[g].box.x_max;
                 s.v_min = rectangles[g].box.y_min, s.v_max = rectangles[g].box.y_max;
+            }
+            if (!epipolar_.empty()) {
+                // the box's median errors over its points with a depth (e_Re is 0 without one)
+                scratch_.clear();
+                for (std::size_t k = b; k < e; ++k)
+                    if (is_valid_depth(depth_[k])) scratch_.push_back(finite_or_zero(std::log1p(std::max(reprojection_[k], 0.0f))));
+                s.reprojection = static_cast<float>(median_of(scratch_));
+                scratch_.clear();
+                for (std::size_t k = b; k < e; ++k)
+                    if (is_valid_depth(depth_[k])) scratch_.push_back(finite_or_zero(epipolar_[k]));
+                s.epipolar = static_cast<float>(median_of(scratch_));
             }
             scratch_.clear();
             for (std::size_t k = b; k < e; ++k)
@@ -231,13 +278,18 @@ private:
             out(row(BoxContextFeature::BoxV), i) = relative(v[i], s.v_min, s.v_max);
             out(row(BoxContextFeature::DepthM), i) = has_depth ? z : 0.0f;
             out(row(BoxContextFeature::GroupSize), i) = static_cast<float>(s.points);
+            out(row(BoxContextFeature::BoxReprojection), i) = s.reprojection;
+            out(row(BoxContextFeature::BoxEpipolar), i) = s.epipolar;
         }
     }
+
+    [[nodiscard]] static float finite_or_zero(float x) noexcept { return std::isfinite(x) ? x : 0.0f; }
 
     static constexpr std::size_t row(BoxContextFeature f) noexcept { return static_cast<std::size_t>(f); }
 
     std::vector<std::size_t> offset_, cursor_;
-    std::vector<float> depth_, u_, v_, scratch_;
+    std::vector<float> depth_, u_, v_, epipolar_, reprojection_, scratch_;
+    std::vector<float> error_in_;  // e_D then e_Re of the points being computed (empty: none)
     std::vector<Stats> stats_;
     std::vector<std::uint32_t> group_;
     std::vector<float> depth_in_, u_in_, v_in_;

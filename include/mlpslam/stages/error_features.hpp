@@ -77,14 +77,16 @@ public:
         }
     }
 
-    /// Stage form: computes frame.errors for the Candidate points with frame.coarse_motion
-    /// (other points get zero errors and no flags). Run after DepthFilter::process.
+    /// Stage form: computes frame.errors for the in-box points (Candidate and Background: the
+    /// box's median errors are taken over all of them, stages/box_context.hpp) with
+    /// frame.coarse_motion (other points get zero errors and no flags). Run after
+    /// DepthFilter::process.
     void process(FrameData& frame) const {
         frame.prepare();
         const Geometry g = prepare(frame.camera, frame.coarse_motion);
         const bool images = frame.previous_left.is_valid() && frame.current_left.is_valid();
         for (std::size_t i = 0; i < frame.correspondences.size(); ++i) {
-            if (frame.labels[i] != PointLabel::Candidate) {
+            if (frame.labels[i] != PointLabel::Candidate && frame.labels[i] != PointLabel::Background) {
                 frame.errors[i] = ErrorFeature{};
                 continue;
             }

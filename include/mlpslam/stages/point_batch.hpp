@@ -91,7 +91,7 @@ public:
             return;
         }
         out.group.assign(group.begin(), group.end());
-        context_.compute(BoxContext{group, depth_m}, u2, v2, out.box_context);
+        context_.compute(BoxContext{group, depth_m}, u2, v2, out.box_context, errors);
         fill_group_depths(group, depth_m, out.group_depths);
     }
 
