@@ -45,7 +45,7 @@ trained=build/default_model_data/trained.txt
 if [[ $belief == 1 ]]; then
   [[ ${#thresholds[@]} -gt 0 ]] || thresholds=(-2 -1 0 1 2)
 else
-  [[ ${#thresholds[@]} -gt 0 ]] || thresholds=(0.3 0.4 0.5 0.6 0.7 0.8)
+  [[ ${#thresholds[@]} -gt 0 ]] || thresholds=(0.3 0.4 0.5 0.6 0.7 0.8 0.9)
   [[ -s $trained ]] || { echo "choose_threshold.sh: $trained missing (bash scripts/train_default_model.sh first)" >&2; exit 1; }
 fi
 bash scripts/bench_suite.sh --suite "$suite" --jobs "$jobs"

@@ -20,13 +20,14 @@ data=build/default_model_data
 rm -rf "$data"
 for role in train traffic train_noisy traffic_noisy; do sim_generate "$bin" "$data" "$role"; done
 # The decision threshold chosen for the pose on the suite's training streets by
-# scripts/choose_threshold.sh (docs/data/threshold/choice.json: 0.5, median ATE / none 0.938
-# against 0.964 at 0.6; simulator version 3); stored in the model with the temperature fitted on
-# the validation parts (`mlpslam calibrate`). Empty: the argmax (0.5), the model written as trained.
-threshold="0.4"
+# scripts/choose_threshold.sh (docs/data/threshold/choice.json: 0.8, median ATE / none 0.918
+# against 0.925-0.981 at 0.3-0.7; session 17, with the box-motion inputs); stored in the model
+# with the temperature fitted on the validation parts (`mlpslam calibrate`). Empty: the argmax
+# (0.5), the model written as trained.
+threshold="0.8"
 mapfile -t split < <(default_model_split "$data")
 "$bin" --quiet train "${split[@]}" \
-  --context-features depth_z,depth_robust_z,box_u,box_v,depth_m,group_size \
+  --context-features depth_z,depth_robust_z,box_u,box_v,depth_m,group_size,box_e_re,box_e_d \
   --out "$data/trained.txt" --curves "$data/default.curves.csv" --json
 if [[ -z $threshold ]]; then
   cp "$data/trained.txt" "$out.tmp" && mv "$out.tmp" "$out"
