@@ -8,7 +8,8 @@
 # build/default_model_data/, then trains mlp+ with fixed seeds on their training
 # part (one pooled source) and on the real drive's K = 1 training split (each source split on its
 # own, seed 1, the Table 1 filters; the real test split is never trained on). The recipe and its
-# reasons are in data/README.md. Needs a built release tree; about 10 minutes on 2 cores.
+# reasons are in data/README.md. Needs a built release tree; about 6 minutes on 2 cores (5.7 in
+# session 17).
 #
 #   bash scripts/train_default_model.sh [OUT]     (OUT defaults to data/models/default.txt)
 set -euo pipefail

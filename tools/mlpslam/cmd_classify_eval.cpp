@@ -340,8 +340,8 @@ const Register classify_eval_command{"classify-eval", [](CLI::App& app, Context&
     cmd->add_option("--methods", o->methods,
                     "Comma-separated methods (default: every paper method; svm+ only when named)");
     cmd->add_option("--context-features", o->context_features,
-                    "Box-context rows for the + methods: depth_z,depth_robust_z,box_u,box_v,depth_m,group_size,box_e_re,box_e_d "
-                    "(default: depth_z,depth_robust_z,box_u,box_v)");
+                    "Box-context rows for the + methods: " + box_context_feature_list(",") +
+                        " (default: depth_z,depth_robust_z,box_u,box_v)");
     cmd->add_option("--svm-grid-points", o->svm_grid_points,
                     "Training points per SVM grid-search fit (0 = all; the final fit uses all)")
         ->capture_default_str();

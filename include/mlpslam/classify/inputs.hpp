@@ -73,7 +73,7 @@ public:
             if (!s) {
                 std::string known;
                 for (auto k : kErrorFeatureNames) (known += known.empty() ? "" : ", ") += k;
-                for (auto k : kBoxContextFeatureNames) (known += ", ") += k;
+                known += ", " + box_context_feature_list();
                 throw InvalidArgument("input '" + n + "' is not one mlpslam can build from a point batch (known: " +
                                       known + ")");
             }

@@ -44,16 +44,22 @@ namespace mlpslam {
     return g;
 }
 
+/// The three raw errors (e_I, e_D, e_Re) of every row of `ds`, in row order.
+[[nodiscard]] inline FeatureBatch every_row_errors(const LabelledDataset& ds) {
+    std::vector<std::size_t> all(ds.size());
+    std::iota(all.begin(), all.end(), std::size_t{0});
+    FeatureBatch errors;
+    ds.error_features(all, errors);
+    return errors;
+}
+
 /// The box-context rows of every row of a dataset, grouped by (id2, track).
 /// @throws DataError as box_groups().
 [[nodiscard]] inline FeatureBatch box_context_features(const LabelledDataset& ds) {
     const BoxGroups groups = box_groups(ds);
     std::vector<float> u2(ds.size()), v2(ds.size());
     for (std::size_t r = 0; r < ds.size(); ++r) u2[r] = ds.rows[r].u2, v2[r] = ds.rows[r].v2;
-    std::vector<std::size_t> all(ds.size());
-    std::iota(all.begin(), all.end(), std::size_t{0});
-    FeatureBatch errors;
-    ds.error_features(all, errors);
+    const FeatureBatch errors = every_row_errors(ds);
     FeatureBatch out;
     BoxContextFeatures{}.compute(groups.view(), u2, v2, out, errors.view());
     return out;
@@ -62,10 +68,7 @@ namespace mlpslam {
 /// Every row of `ds` as a PointBatch (source_index = row): the raw errors, and, when the file
 /// has a `track` column, the box grouping, box context and clustering depths.
 [[nodiscard]] inline PointBatch make_point_batch(const LabelledDataset& ds) {
-    std::vector<std::size_t> all(ds.size());
-    std::iota(all.begin(), all.end(), std::size_t{0});
-    FeatureBatch errors;
-    ds.error_features(all, errors);
+    const FeatureBatch errors = every_row_errors(ds);
     std::vector<float> depth(ds.size()), u2(ds.size()), v2(ds.size());
     for (std::size_t r = 0; r < ds.size(); ++r) depth[r] = ds.rows[r].z1, u2[r] = ds.rows[r].u2, v2[r] = ds.rows[r].v2;
     PointBatch batch;

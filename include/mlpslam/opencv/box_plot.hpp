@@ -48,9 +48,6 @@ struct BoxPanel {
     std::vector<BoxSeries> boxes;
 };
 
-/// True when `panel`'s y axis is drawn logarithmic: `Log`, or `Auto` with the panel's finite
-/// positive values spanning more than kBoxPlotLogRatio. Values at or below 0 sit on the bottom
-/// of a logarithmic axis.
 namespace detail {
 /// The smallest and largest finite positive values of `panel` (infinity and 0 when there is none).
 struct PositiveRange {
@@ -66,6 +63,9 @@ struct PositiveRange {
 }
 }  // namespace detail
 
+/// True when `panel`'s y axis is drawn logarithmic: `Log`, or `Auto` with the panel's finite
+/// positive values spanning more than kBoxPlotLogRatio. Values at or below 0 sit on the bottom
+/// of a logarithmic axis.
 [[nodiscard]] inline bool box_plot_log_scale(const BoxPanel& panel) {
     if (panel.y_scale != AxisScale::Auto) return panel.y_scale == AxisScale::Log;
     const detail::PositiveRange r = detail::positive_range(panel);

@@ -69,14 +69,19 @@ inline constexpr std::size_t kBoxContextFeatureCount = 8;
 inline constexpr std::array<std::string_view, kBoxContextFeatureCount> kBoxContextFeatureNames{
     "depth_z", "depth_robust_z", "box_u", "box_v", "depth_m", "group_size", "box_e_re", "box_e_d"};
 
+/// Every box-context feature name in row order, joined by `separator` (messages, help texts).
+[[nodiscard]] inline std::string box_context_feature_list(std::string_view separator = ", ") {
+    std::string out;
+    for (auto k : kBoxContextFeatureNames) (out += out.empty() ? "" : separator) += k;
+    return out;
+}
+
 /// Parses a box-context feature name.
 /// @throws InvalidArgument for an unknown name.
 [[nodiscard]] inline BoxContextFeature parse_box_context_feature(std::string_view name) {
     for (std::size_t k = 0; k < kBoxContextFeatureCount; ++k)
         if (kBoxContextFeatureNames[k] == name) return static_cast<BoxContextFeature>(k);
-    std::string known;
-    for (auto k : kBoxContextFeatureNames) (known += known.empty() ? "" : ", ") += k;
-    throw InvalidArgument("unknown box-context feature '" + std::string(name) + "' (" + known + ")");
+    throw InvalidArgument("unknown box-context feature '" + std::string(name) + "' (" + box_context_feature_list() + ")");
 }
 
 /// What the box-relative position is relative to.
