@@ -3,11 +3,13 @@
 /// Per-point error features and the structure-of-arrays batch every classifier reads.
 
 #include <mlpslam/aligned.hpp>
+#include <mlpslam/error.hpp>
 
 #include <cassert>
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 
 namespace mlpslam {
 
@@ -100,6 +102,19 @@ inline void to_feature_batch(std::span<const ErrorFeature> errors, FeatureBatch&
         out(kIntensityFeature, i) = errors[i].intensity;
         out(kEpipolarFeature, i) = errors[i].epipolar_px;
         out(kReprojectionFeature, i) = errors[i].reprojection_px2;
+    }
+}
+
+/// The columns `points` of `in` (every row), in that order, into `out`.
+/// @throws InvalidArgument for an index out of range.
+inline void gather_points(FeatureView in, std::span<const std::size_t> points, FeatureBatch& out) {
+    out.resize(in.dims, points.size());
+    for (std::size_t k = 0; k < points.size(); ++k)
+        if (points[k] >= in.count) throw InvalidArgument("gather_points: index " + std::to_string(points[k]) + " out of range");
+    for (std::size_t d = 0; d < in.dims; ++d) {
+        const auto src = in.row(d);
+        const auto dst = out.row(d);
+        for (std::size_t k = 0; k < points.size(); ++k) dst[k] = src[points[k]];
     }
 }
 

@@ -29,6 +29,7 @@
 #include <mlpslam/io/trajectory_files.hpp>
 
 #include <mlpslam/stages/box_context.hpp>
+#include <mlpslam/stages/box_context_inputs.hpp>
 #include <mlpslam/stages/depth_filter.hpp>
 #include <mlpslam/stages/error_features.hpp>
 #include <mlpslam/stages/point_batch.hpp>

@@ -12,7 +12,7 @@
 #include <mlpslam/error.hpp>
 #include <mlpslam/features.hpp>
 #include <mlpslam/random.hpp>
-#include <mlpslam/stages/box_context.hpp>
+#include <mlpslam/stages/box_context_inputs.hpp>
 #include <mlpslam/stages/point_batch.hpp>
 
 #include <algorithm>

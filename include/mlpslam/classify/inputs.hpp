@@ -9,7 +9,7 @@
 #include <mlpslam/classify/normalization.hpp>
 #include <mlpslam/error.hpp>
 #include <mlpslam/features.hpp>
-#include <mlpslam/stages/box_context.hpp>
+#include <mlpslam/stages/box_context_inputs.hpp>
 #include <mlpslam/stages/point_batch.hpp>
 
 #include <algorithm>

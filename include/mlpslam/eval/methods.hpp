@@ -14,7 +14,7 @@
 #include <mlpslam/mlp/batch.hpp>
 #include <mlpslam/mlp/io.hpp>
 #include <mlpslam/mlp/trainer.hpp>
-#include <mlpslam/stages/box_context.hpp>
+#include <mlpslam/stages/box_context_inputs.hpp>
 
 #include <cstddef>
 #include <optional>
