@@ -395,6 +395,55 @@ TEST_CASE("FilterPipeline says which unjudged keypoints it refuses, as its own l
     CHECK_FALSE(FilterPipeline<PointSlotLike, RobustPoseSolver>::refuses(PointLabel::Outside));
 }
 
+TEST_CASE("FilterPipeline's classifier modes refuse an unjudged keypoint by its box's verdict", "[pipeline]") {
+    const Scene s(7);
+    RecordingSolver solver;
+    solver.answer = s.motion;
+    PipelineConfig config;
+    config.mode = FilterMode::Full;
+    FilterPipeline p(config, PointSlotLike(error_scaling(FeatureScaling::Raw), 4.0), solver);
+    auto centre_u = [](const BoundingBox& b) { return 0.5f * (b.x_min + b.x_max); };
+    auto centre_v = [](const BoundingBox& b) { return 0.5f * (b.y_min + b.y_max); };
+    auto refused = [&](std::size_t b, std::span<const ObjectBox> boxes) {
+        return p.refuses_unjudged(centre_u(s.boxes[b].box), centre_v(s.boxes[b].box), boxes, s.moving);
+    };
+    // before any frame nothing is judged: every potentially dynamic box refuses
+    CHECK(p.box_verdicts().empty());
+    CHECK(refused(0, s.boxes));
+    CHECK(refused(1, s.boxes));
+
+    FrameData f = s.frame();
+    p.process(f);
+    const auto verdicts = p.box_verdicts();
+    REQUIRE(verdicts.size() == 2);
+    CHECK(verdicts[0].judged == s.count(Kind::MovingObject));
+    CHECK(verdicts[0].dynamic == s.count(Kind::MovingObject));
+    CHECK(verdicts[1].judged == s.count(Kind::ParkedObject));
+    CHECK(verdicts[1].dynamic == 0);
+    CHECK(refused(0, s.boxes));        // the mover's new keypoints stay out
+    CHECK_FALSE(refused(1, s.boxes));  // the parked car's become map points as its judged ones do
+    CHECK_FALSE(p.refuses_unjudged(5.0f, 5.0f, s.boxes, s.moving));  // outside every box
+
+    // another frame's boxes (the parked car's moved by a pixel): the verdicts are not theirs
+    std::vector<ObjectBox> other = s.boxes;
+    other[1].box.x_min += 1.0f;
+    CHECK(refused(1, other));
+
+    // the majority rule, ties refused
+    CHECK(BoxVerdict{}.refused());
+    CHECK(BoxVerdict{4, 2}.refused());
+    CHECK_FALSE(BoxVerdict{4, 1}.refused());
+
+    // the modes that drop boxes keep dropping them
+    PipelineConfig drop;
+    drop.mode = FilterMode::BoxDrop;
+    FilterPipeline q(drop, NoClassifier{}, solver);
+    FrameData g = s.frame();
+    q.process(g);
+    CHECK(q.box_verdicts().empty());
+    CHECK(q.refuses_unjudged(centre_u(s.boxes[1].box), centre_v(s.boxes[1].box), s.boxes, s.moving));
+}
+
 TEST_CASE("FilterPipeline with the bundled solver recovers the ego motion among movers", "[pipeline][pose]") {
     const Scene s(5);
     for (const FilterMode mode : {FilterMode::None, FilterMode::Full, FilterMode::Oracle}) {

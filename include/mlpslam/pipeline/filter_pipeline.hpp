@@ -14,6 +14,7 @@
 #include <mlpslam/error.hpp>
 #include <mlpslam/features.hpp>
 #include <mlpslam/frame.hpp>
+#include <mlpslam/pipeline/box_verdicts.hpp>
 #include <mlpslam/pipeline/modes.hpp>
 #include <mlpslam/stages/box_context.hpp>
 #include <mlpslam/stages/depth_filter.hpp>
@@ -85,6 +86,7 @@ public:
         report_ = FrameReport{};
         report_.points = n;
         use_.assign(n, 0);
+        box_verdicts_.clear();
         const FilterMode mode = stage_order(config_.mode);
         const bool boxes = uses_boxes(mode) && !frame.boxes.empty();
         if (!frame.point_ids.empty() && frame.point_ids.size() != n)
@@ -161,8 +163,9 @@ public:
             report_.timings.error_features_ms = ms_since(t);
         }
 
-        // 5. Classifier on the candidates.
+        // 5. Classifier on the candidates, and each box's verdict from its candidates' labels.
         classify_candidates(frame);
+        box_verdicts_.tally(frame, batch_.source_index);
 
         // 6. Fine pose from every static point, from the coarse pose.
         for (std::size_t i = 0; i < n; ++i) use_[i] = is_static(frame.labels[i]) ? 1 : 0;
@@ -184,18 +187,27 @@ public:
     [[nodiscard]] static constexpr bool refuses(PointLabel label) noexcept { return !is_static(label); }
 
     /// Whether a keypoint at (u, v) that no correspondence of the frame judged (a new keypoint, a
-    /// map point's match) must stay out of the map: in the modes with boxes, when it lies in a box
-    /// the mode drops or hands to the classifier (Oracle: a truly moving object's; the others:
-    /// any potentially dynamic class's). ORB-SLAM2 would make such a keypoint a map point; an
-    /// unjudged in-box point is exactly what must not become one.
+    /// map point's match) must stay out of the pose and the map: in the modes with boxes, when it
+    /// lies in a box the mode refuses. Oracle: a truly moving object's box; boxdrop and boxes: any
+    /// potentially dynamic class's; the classifier modes: a potentially dynamic class's box whose
+    /// candidates of the last process() call were mostly labelled Dynamic, or of which none was
+    /// judged (box_verdicts()), so a parked car's new keypoints become map points as its judged
+    /// ones do, and a mover's stay out. Given boxes other than those process() last judged (another
+    /// frame's, or before the first), the classifier modes refuse every potentially dynamic class's box.
     [[nodiscard]] bool refuses_unjudged(float u, float v, std::span<const ObjectBox> boxes,
                                         std::span<const std::uint8_t> box_is_moving) const noexcept {
         if (!uses_boxes(config_.mode)) return false;
+        const bool by_verdict = uses_classifier(config_.mode) && box_verdicts_.judged(boxes);
         for (std::size_t b = 0; b < boxes.size(); ++b)
-            if (boxes[b].box.is_valid() && boxes[b].box.contains(u, v) && refuses_box(boxes[b], b, box_is_moving))
+            if (boxes[b].box.is_valid() && boxes[b].box.contains(u, v) && refuses_box(boxes[b], b, box_is_moving) &&
+                (!by_verdict || box_verdicts_.verdicts()[b].refused()))
                 return true;
         return false;
     }
+
+    /// Per box of the last frame, its candidates judged and labelled Dynamic (the classifier
+    /// modes; empty in the others and before the first frame).
+    [[nodiscard]] std::span<const BoxVerdict> box_verdicts() const noexcept { return box_verdicts_.verdicts(); }
 
     /// The report of the last process() call.
     [[nodiscard]] const FrameReport& last_report() const noexcept { return report_; }
@@ -320,6 +332,7 @@ private:
     std::vector<std::uint64_t> point_id_;
     std::vector<int> track_id_;
     std::vector<std::uint8_t> belief_labels_;
+    BoxVerdicts box_verdicts_;
 };
 
 }  // namespace mlpslam
