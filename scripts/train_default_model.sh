@@ -21,11 +21,12 @@ data=build/default_model_data
 rm -rf "$data"
 for role in train traffic train_noisy traffic_noisy; do sim_generate "$bin" "$data" "$role"; done
 # The decision threshold chosen for the pose on the suite's training streets by
-# scripts/choose_threshold.sh (docs/data/threshold/choice.json: 0.8, median ATE / none 0.918
-# against 0.925-0.981 at 0.3-0.7; session 17, with the box-motion inputs); stored in the model
+# scripts/choose_threshold.sh (docs/data/threshold/choice.json: 0.4, median ATE / none 0.790
+# against 0.823-0.953 at 0.3 and 0.5-0.9; session 18, once unjudged keypoints followed their
+# box's verdict; session 17 had chosen 0.8 under the old rule); stored in the model
 # with the temperature fitted on the validation parts (`mlpslam calibrate`). Empty: the argmax
 # (0.5), the model written as trained.
-threshold="0.8"
+threshold="0.4"
 mapfile -t split < <(default_model_split "$data")
 "$bin" --quiet train "${split[@]}" \
   --context-features depth_z,depth_robust_z,box_u,box_v,depth_m,group_size,box_e_re,box_e_d \
