@@ -54,7 +54,7 @@ public:
 
     /// Whether `boxes` are the boxes of the last tally (the same rectangles, classes and tracks,
     /// in the same order).
-    [[nodiscard]] bool judged(std::span<const ObjectBox> boxes) const noexcept {
+    [[nodiscard]] bool tallied(std::span<const ObjectBox> boxes) const noexcept {
         if (boxes.size() != boxes_.size()) return false;
         for (std::size_t b = 0; b < boxes.size(); ++b) {
             const ObjectBox& x = boxes[b];

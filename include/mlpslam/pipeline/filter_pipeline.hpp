@@ -197,7 +197,7 @@ public:
     [[nodiscard]] bool refuses_unjudged(float u, float v, std::span<const ObjectBox> boxes,
                                         std::span<const std::uint8_t> box_is_moving) const noexcept {
         if (!uses_boxes(config_.mode)) return false;
-        const bool by_verdict = uses_classifier(config_.mode) && box_verdicts_.judged(boxes);
+        const bool by_verdict = uses_classifier(config_.mode) && box_verdicts_.tallied(boxes);
         for (std::size_t b = 0; b < boxes.size(); ++b)
             if (boxes[b].box.is_valid() && boxes[b].box.contains(u, v) && refuses_box(boxes[b], b, box_is_moving) &&
                 (!by_verdict || box_verdicts_.verdicts()[b].refused()))
