@@ -2,7 +2,8 @@
 # Evidence over time measured over the evidence suite's streets (docs/belief.md): `full` with the
 # belief stage in each VARIANT below, on every scenario and seed of data/suites/default.txt and the
 # real drive at start frames 0-4 (scripts/measure_variants.sh does the runs). The suite's own runs
-# (docs/data/suite/, `full` without the belief, `none`, `oracle`, `boxdrop`) are the baseline;
+# (docs/data/suite/: `none`, `oracle`, `boxdrop`, and `full`, which has the belief on since
+# session 19; before it, without) are the baseline;
 # scripts/belief_table.py prints the comparison. A run whose JSON exists is not done again.
 #
 #   bash scripts/measure_belief.sh [--out DIR] [--jobs N] [VARIANT=FLAGS ...]
@@ -25,7 +26,7 @@ while [[ $# -gt 0 ]]; do
 done
 # the variants of docs/belief.md's table
 # (single_frame: the belief off, the suite's `full` again with this binary)
-[[ ${#variants[@]} -gt 0 ]] || variants=("single_frame=" "belief=--belief" "overrule=--belief --belief-overrule"
+[[ ${#variants[@]} -gt 0 ]] || variants=("single_frame=--no-belief" "belief=--belief" "overrule=--belief --belief-overrule"
   "belief_points=--belief --belief-object-weight 0" "overrule_points=--belief --belief-overrule --belief-object-weight 0"
   "belief_t-1=--belief --belief-threshold -1" "belief_d09=--belief --belief-decay 0.9 --belief-cap 6")
 full=()

@@ -62,8 +62,16 @@ DynamicBeliefConfig overruling() {
 }  // namespace
 
 TEST_CASE("DynamicBelief disabled passes the verdicts through", "[belief]") {
-    DynamicBelief b;
+    // unset, the caller's default decides (FilterPipeline passes its mode's); alone it acts
+    const DynamicBelief unset;
+    CHECK(unset.enabled());
+    CHECK(unset.enabled(true));
+    CHECK_FALSE(unset.enabled(false));
+    DynamicBeliefConfig off;
+    off.enabled = false;
+    DynamicBelief b(off);
     CHECK_FALSE(b.enabled());
+    CHECK_FALSE(b.enabled(true));
     ObjectFrame f(6, 1, 3);
     for (int t = 0; t < 5; ++t) {
         f.with(t % 2 ? 0.9f : 0.1f);
@@ -269,8 +277,11 @@ TEST_CASE("FilterPipeline hands the candidates' probabilities, feature tracks an
     std::vector<std::uint8_t> gray(1200 * 370, 100);
     PipelineConfig pc;
     pc.mode = FilterMode::Full;
-    FilterPipeline single(pc, ScriptedProbability{}, IdentitySolver{});
+    DynamicBeliefConfig off;
+    off.enabled = false;
+    FilterPipeline single(pc, ScriptedProbability{}, IdentitySolver{}, DynamicBelief(off));
     FilterPipeline with_belief(pc, ScriptedProbability{}, IdentitySolver{}, DynamicBelief(overruling()));
+    FilterPipeline by_default(pc, ScriptedProbability{}, IdentitySolver{});  // full: the belief on, only adding refusals
     auto frame = [&] {
         FrameData f;
         f.camera = cam;
@@ -281,10 +292,11 @@ TEST_CASE("FilterPipeline hands the candidates' probabilities, feature tracks an
         return f;
     };
     for (int t = 0; t < 10; ++t) {
-        FrameData a = frame(), b = frame();
-        single.process(a), with_belief.process(b);
+        FrameData a = frame(), b = frame(), c = frame();
+        single.process(a), with_belief.process(b), by_default.process(c);
         REQUIRE(with_belief.last_report().candidates == 12);
     }
+    CHECK(by_default.belief().point_belief(1) < 0.0f);  // on in full unless told otherwise
     single.classifier().p = with_belief.classifier().p = 0.8f;  // one noisy frame
     FrameData a = frame(), b = frame();
     single.process(a), with_belief.process(b);

@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 using namespace mlpslam;
@@ -363,6 +364,50 @@ TEST_CASE("Filter modes parse and print by their command-line names, one table",
     }
     CHECK(uses_mlp(FilterMode::Full));
     CHECK(uses_mlp(FilterMode::ClassifierOnly));
+    // evidence over time acts by default in full alone: the other classifier modes are baselines
+    for (const FilterModeInfo& info : kFilterModes) CHECK(evidence_by_default(info.mode) == (info.mode == FilterMode::Full));
+}
+
+namespace {
+
+/// An evidence stage that passes the verdicts through and counts the frames it was given.
+struct CountingBelief {
+    std::optional<bool> setting;
+    std::size_t updates = 0;
+    [[nodiscard]] bool enabled(bool by_default) const noexcept { return setting.value_or(by_default); }
+    std::size_t update(const CandidateEvidence& in, std::span<std::uint8_t> labels) {
+        ++updates;
+        std::copy_n(in.verdict.begin(), std::min(in.verdict.size(), labels.size()), labels.begin());
+        return 0;
+    }
+};
+
+}  // namespace
+
+TEST_CASE("FilterPipeline runs the evidence stage by default in full only, unless told", "[pipeline][belief]") {
+    const Scene s(7);
+    RecordingSolver solver;
+    solver.answer = s.motion;
+    auto updates = [&](FilterMode mode, std::optional<bool> setting) {
+        PipelineConfig config;
+        config.mode = mode;
+        FilterPipeline p(config, PointSlotLike(error_scaling(FeatureScaling::Raw), 4.0), solver, CountingBelief{setting, 0});
+        for (int k = 0; k < 3; ++k) {
+            FrameData f = s.frame();
+            p.process(f);
+        }
+        return p.belief().updates;
+    };
+    CHECK(updates(FilterMode::Full, std::nullopt) == 3);
+    CHECK(updates(FilterMode::PointSlot, std::nullopt) == 0);
+    CHECK(updates(FilterMode::Cfp, std::nullopt) == 0);
+    CHECK(updates(FilterMode::Full, false) == 0);
+    CHECK(updates(FilterMode::PointSlot, true) == 3);
+    CHECK(updates(FilterMode::BoxDrop, true) == 0);  // no classifier, nothing to weigh (vo::VoRunConfig refuses it)
+    // the bundled stage: unset acts in full, passes through elsewhere
+    const DynamicBelief unset;
+    CHECK(unset.enabled(evidence_by_default(FilterMode::Full)));
+    CHECK_FALSE(unset.enabled(evidence_by_default(FilterMode::Epipolar)));
 }
 
 TEST_CASE("FilterPipeline says which unjudged keypoints it refuses, as its own labels do", "[pipeline]") {

@@ -139,14 +139,15 @@ TEST_CASE("mlpslam run --belief keeps evidence over time, the same bytes every r
         REQUIRE(run_cli(args, out, err) == 0);
         return nlohmann::json::parse(out);
     };
-    const auto off = with({}, plain);
+    const auto off = with({"--no-belief"}, plain);
     CHECK(off["belief"]["enabled"] == false);
     CHECK(off["belief"]["overruled"] == 0);
-    const auto on = with({"--belief"}, a);
+    const auto on = with({}, a);  // on in full by default
     CHECK(on["belief"]["enabled"] == true);
     CHECK(on["belief"]["keep_frame_refusals"] == true);  // by default the beliefs only add refusals
     with({"--belief"}, b);
     CHECK(slurp(a) == slurp(b));
+    CHECK(run_cli({"run", "--belief", "--no-belief", "--mode", "full"}, out, err) != 0);
     const auto overrule = with({"--belief", "--belief-overrule"}, b);
     CHECK(overrule["belief"]["keep_frame_refusals"] == false);
     CHECK(overrule["belief"]["overruled"].get<int>() > 0);  // the drive's parked cars keep points one frame doubted

@@ -144,7 +144,7 @@ Filters::Filters(const FilterSettings& settings) : impl_(std::make_unique<Impl>(
     impl_->settings = settings;
     impl_->probation = settings.probation && uses_classifier(settings.mode) && uses_boxes(settings.mode);
     settings.belief.validate();
-    if (settings.belief.enabled && !uses_classifier(settings.mode))
+    if (settings.belief.enabled.value_or(false) && !uses_classifier(settings.mode))
         throw InvalidArgument("evidence over time (--belief) needs a mode with a classifier, and '" +
                               std::string(to_string(settings.mode)) + "' has none");
     PipelineConfig config;

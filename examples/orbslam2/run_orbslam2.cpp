@@ -55,7 +55,7 @@ struct Options {
     double period_s = 0.1;
     bool quiet = false;
     bool no_probation = false;
-    bool belief = false;
+    bool belief = false, no_belief = false;  // neither: the mode's default (on in full)
 };
 
 nlohmann::json spread_json(std::vector<double> v) {
@@ -89,7 +89,7 @@ int run(const Options& o) {
     std::optional<orbslam2::Filters> filters;
     if (mode) {
         orbslam2::FilterSettings settings{*mode, o.model, o.fit_on, o.seed, !o.no_probation};
-        settings.belief.enabled = o.belief;
+        if (o.belief || o.no_belief) settings.belief.enabled = o.belief;
         filters.emplace(settings);
         orbslam2::install_filters(&*filters);
     }
@@ -149,7 +149,7 @@ int run(const Options& o) {
     j["mode"] = o.mode;
     if (!o.model.empty()) j["model"] = fs::path(o.model).filename().string();
     if (o.no_probation) j["probation"] = false;
-    if (o.belief) j["belief"] = true;
+    if (mode && uses_classifier(*mode)) j["belief"] = o.belief || (!o.no_belief && evidence_by_default(*mode));
     j["build"] =
 #ifdef MLPSLAM_ORBSLAM2_HOOKS
         "orbslam2+mlpslam";
@@ -316,7 +316,10 @@ int main(int argc, char** argv) {
     app.add_option("--period", o.period_s, "seconds between frames (pacing, as stereo_kitti)");
     app.add_option("--out", o.out, "output folder (trajectory.txt, run.json)");
     app.add_flag("--quiet", o.quiet, "no progress on stderr");
-    app.add_flag("--belief", o.belief, "evidence over time per map point and object (stages/dynamic_belief.hpp; classifier modes)");
+    auto* belief = app.add_flag("--belief", o.belief,
+                                "evidence over time per map point and object in any classifier mode "
+                                "(stages/dynamic_belief.hpp; the default in full only)");
+    app.add_flag("--no-belief", o.no_belief, "each frame judged alone, in full too")->excludes(belief);
     app.add_flag("--no-probation", o.no_probation,
                  "full and the rules: refuse unjudged in-box keypoints from the map too (docs/frontend_adapter.md)");
     CLI11_PARSE(app, argc, argv);

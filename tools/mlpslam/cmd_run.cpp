@@ -56,7 +56,8 @@ struct RunCommandOptions {
     bool cull_keyframes = false;
     bool fuse_points = false;
     std::string far_observations = "auto";
-    DynamicBeliefConfig belief;  // enabled by --belief
+    DynamicBeliefConfig belief;  // enabled: unset, --belief or --no-belief
+    bool belief_on = false, belief_off = false;
     DetectorOptions detector;
 };
 
@@ -99,7 +100,8 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
         j["scene"] = {{"frames", scene.frames}, {"close_points_median", number(scene.close_points_median)},
                       {"close_points_min", scene.close_points_min}, {"far_share", number(scene.far_share)},
                       {"mover_share", number(scene.mover_share)}};
-        j["belief"] = {{"enabled", o.belief.enabled}, {"decay", o.belief.decay}, {"cap", o.belief.cap},
+        const bool belief = o.belief.enabled.value_or(evidence_by_default(parse_filter_mode(o.mode).value_or(FilterMode::None)));
+        j["belief"] = {{"enabled", belief}, {"decay", o.belief.decay}, {"cap", o.belief.cap},
                        {"threshold", o.belief.threshold}, {"object_weight", o.belief.object_weight},
                        {"forget_frames", o.belief.forget_frames}, {"keep_frame_refusals", o.belief.keep_frame_refusals},
                        {"overruled", run.belief_overruled()}};
@@ -340,9 +342,11 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
                     "this run's far disparities unbiased), mono, stereo (docs/local_map.md)")
         ->capture_default_str();
     auto& bc = o->belief;
-    cmd->add_flag("--belief", bc.enabled,
-                  "Evidence over time: label candidates from their feature track's and object's accumulated "
-                  "log-odds (docs/belief.md; off: each frame judged alone)");
+    auto* on = cmd->add_flag("--belief", o->belief_on,
+                             "Evidence over time in any classifier mode: label candidates from their feature track's "
+                             "and object's accumulated log-odds (docs/belief.md; the default in full only)");
+    cmd->add_flag("--no-belief", o->belief_off, "Each frame judged alone, in full too (the single-frame pipeline)")
+        ->excludes(on);
     cmd->add_option("--belief-decay", bc.decay, "Per-frame decay of the beliefs, (0, 1]")->capture_default_str();
     cmd->add_option("--belief-cap", bc.cap, "Largest |belief|, log-odds")->capture_default_str();
     cmd->add_option("--belief-threshold", bc.threshold, "Dynamic above this combined log-odds")->capture_default_str();
@@ -353,6 +357,7 @@ const Register run_registration{"run", [](CLI::App& app, Context& context) {
     o->detector.add(cmd, "seeded detector noise + SORT tracker");
     cmd->callback([&context, o] {
         o->detector.resolve();
+        if (o->belief_on || o->belief_off) o->belief.enabled = o->belief_on;
         run_command(context, *o);
     });
 }};

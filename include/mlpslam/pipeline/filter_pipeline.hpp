@@ -58,8 +58,8 @@ struct NoClassifier {
 /// the candidates as a PointBatch (raw errors, box context computed over every point of each box,
 /// box groups and depths). `Solver` is any PoseSolver (the bundled RobustPoseSolver, or the
 /// frontend's own g2o/Ceres one). `Belief` is the EvidenceStage between the classifier and the
-/// fine pose (stages/dynamic_belief.hpp): the bundled DynamicBelief passes the verdicts through
-/// unless its config enables it. Not thread-safe; a warmed-up pipeline allocates nothing per
+/// fine pose (stages/dynamic_belief.hpp): the bundled DynamicBelief acts in `full` and passes the
+/// verdicts through in the other modes, unless its config says otherwise. Not thread-safe; a warmed-up pipeline allocates nothing per
 /// frame (its buffers only grow).
 template <BatchClassifier Classifier, PoseSolver Solver, EvidenceStage Belief = DynamicBelief>
 class FilterPipeline {
@@ -258,9 +258,12 @@ private:
         return false;
     }
 
-    // Whether the evidence stage changes anything (a stage without enabled() always may).
+    // Whether the evidence stage changes anything: a stage with enabled(bool) is told the mode's
+    // default (evidence_by_default), one with enabled() decides alone, one without always may.
     [[nodiscard]] bool belief_active() const noexcept {
-        if constexpr (requires { belief_.enabled(); })
+        if constexpr (requires { belief_.enabled(true); })
+            return belief_.enabled(evidence_by_default(config_.mode));
+        else if constexpr (requires { belief_.enabled(); })
             return belief_.enabled();
         else
             return true;

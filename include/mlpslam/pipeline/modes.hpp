@@ -42,26 +42,30 @@ struct FilterModeInfo {
     bool needs_classifier;         ///< judges points with a classifier (the MLP or a rule)
     bool needs_mlp;                ///< the classifier is the MLP (weights)
     std::optional<Rule> rule;      ///< the classifier is this rule, fitted on a labelled CSV
+    /// The evidence stage acts unless told otherwise (DynamicBeliefConfig::enabled unset): the
+    /// mode its settings were chosen for on the training streets (docs/belief.md). The other
+    /// classifier modes are single-frame baselines unless it is switched on.
+    bool evidence_by_default;
     std::string_view description;  ///< one line for help texts
 };
 
 /// Every mode, in FilterMode order.
 inline constexpr std::array<FilterModeInfo, 9> kFilterModes{{
-    {FilterMode::None, "none", FilterMode::None, false, false, false, std::nullopt, "every point, one pose (no filter)"},
-    {FilterMode::Oracle, "oracle", FilterMode::Oracle, true, false, false, std::nullopt,
+    {FilterMode::None, "none", FilterMode::None, false, false, false, std::nullopt, false, "every point, one pose (no filter)"},
+    {FilterMode::Oracle, "oracle", FilterMode::Oracle, true, false, false, std::nullopt, false,
      "drop the boxes of truly moving objects (ground truth)"},
-    {FilterMode::BoxDrop, "boxdrop", FilterMode::BoxDrop, true, false, false, std::nullopt,
+    {FilterMode::BoxDrop, "boxdrop", FilterMode::BoxDrop, true, false, false, std::nullopt, false,
      "drop every potentially dynamic box (DynaSLAM-like)"},
-    {FilterMode::Boxes, "boxes", FilterMode::Boxes, true, false, false, std::nullopt,
+    {FilterMode::Boxes, "boxes", FilterMode::Boxes, true, false, false, std::nullopt, false,
      "drop in-box points but the depth filter's background"},
-    {FilterMode::ClassifierOnly, "mlp", FilterMode::ClassifierOnly, false, true, true, std::nullopt,
+    {FilterMode::ClassifierOnly, "mlp", FilterMode::ClassifierOnly, false, true, true, std::nullopt, false,
      "no boxes, the MLP judges every point"},
-    {FilterMode::Full, "full", FilterMode::Full, true, true, true, std::nullopt, "the paper's pipeline with the MLP"},
-    {FilterMode::Epipolar, "epipolar", FilterMode::Full, true, true, false, Rule::Epipolar,
+    {FilterMode::Full, "full", FilterMode::Full, true, true, true, std::nullopt, true, "the paper's pipeline with the MLP"},
+    {FilterMode::Epipolar, "epipolar", FilterMode::Full, true, true, false, Rule::Epipolar, false,
      "the full pipeline with the e_D rule"},
-    {FilterMode::PointSlot, "pointslot", FilterMode::Full, true, true, false, Rule::PointSlot,
+    {FilterMode::PointSlot, "pointslot", FilterMode::Full, true, true, false, Rule::PointSlot, false,
      "the full pipeline with the PointSLOT-like rule"},
-    {FilterMode::Cfp, "cfp", FilterMode::Full, true, true, false, Rule::Cfp, "the full pipeline with the CFP-like rule"},
+    {FilterMode::Cfp, "cfp", FilterMode::Full, true, true, false, Rule::Cfp, false, "the full pipeline with the CFP-like rule"},
 }};
 
 static_assert(
@@ -102,6 +106,8 @@ static_assert(
 [[nodiscard]] constexpr bool uses_mlp(FilterMode m) noexcept { return mode_info(m).needs_mlp; }
 /// The rule of a rule mode; nullopt otherwise.
 [[nodiscard]] constexpr std::optional<Rule> rule_of(FilterMode m) noexcept { return mode_info(m).rule; }
+/// True for the mode whose evidence stage acts unless told otherwise (Full).
+[[nodiscard]] constexpr bool evidence_by_default(FilterMode m) noexcept { return mode_info(m).evidence_by_default; }
 /// True for the modes that read object boxes.
 [[nodiscard]] constexpr bool uses_boxes(FilterMode m) noexcept { return mode_info(m).needs_boxes; }
 /// True for the modes that solve two poses (a coarse one, then a fine one from it).

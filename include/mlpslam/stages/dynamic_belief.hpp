@@ -36,6 +36,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -69,7 +70,12 @@ concept EvidenceStage = requires(S& stage, const CandidateEvidence& evidence, st
 
 /// Settings of DynamicBelief (see the file comment for the rule).
 struct DynamicBeliefConfig {
-    bool enabled = false;               ///< false: the verdicts pass unchanged (the single-frame pipeline)
+    /// Whether the stage acts. Unset (the default): as the pipeline's mode says
+    /// (FilterModeInfo::evidence_by_default: on in `full`, the mode its settings were chosen for;
+    /// off in the others, so `mlp` and the rules stay single-frame baselines); a DynamicBelief used
+    /// alone acts. true: in every classifier mode; false: nowhere, the verdicts pass unchanged
+    /// (the single-frame pipeline).
+    std::optional<bool> enabled;
     float decay = 0.8f;                 ///< per frame, on both beliefs, in (0, 1]
     float cap = 4.0f;                   ///< |belief| at most this, log-odds (> 0)
     float object_weight = 1.0f;         ///< weight of the object's belief in the decision (>= 0)
@@ -111,7 +117,9 @@ public:
         for (float& x : decay_pow_) x = d, d *= config_.decay;
     }
 
-    [[nodiscard]] bool enabled() const noexcept { return config_.enabled; }
+    /// Whether it acts, where the caller's default is `by_default` (FilterPipeline passes its
+    /// mode's, DynamicBeliefConfig::enabled).
+    [[nodiscard]] bool enabled(bool by_default = true) const noexcept { return config_.enabled.value_or(by_default); }
     [[nodiscard]] const DynamicBeliefConfig& config() const noexcept { return config_; }
 
     /// Labels the frame's candidates (see EvidenceStage). Disabled: copies the verdicts.
@@ -120,7 +128,7 @@ public:
     std::size_t update(const CandidateEvidence& in, std::span<std::uint8_t> labels) {
         const std::size_t n = std::min(in.verdict.size(), labels.size());
         std::copy_n(in.verdict.begin(), n, labels.begin());
-        if (!config_.enabled) return 0;
+        if (!enabled()) return 0;
         if (!in.repeat_of_last_frame && staged_) {
             points_.swap(next_points_);
             objects_.swap(next_objects_);

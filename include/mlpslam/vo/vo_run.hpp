@@ -104,7 +104,8 @@ struct VoRunConfig {
     bool fuse_points = false;
     /// Far stereo keypoints in the local map's pose and BA (docs/local_map.md "Far points").
     FarObservations far_observations = FarObservations::Checked;
-    /// Evidence over time (stages/dynamic_belief.hpp): off by default, the single-frame pipeline.
+    /// Evidence over time (stages/dynamic_belief.hpp): on in `full` unless belief.enabled says
+    /// otherwise, off in the other modes unless it says true.
     DynamicBeliefConfig belief;
 
     /// @throws InvalidArgument for a rule mode without a CSV to fit on, an MLP mode without a
@@ -123,7 +124,7 @@ struct VoRunConfig {
             throw InvalidArgument("max depth " + std::to_string(max_depth_m) + " m is not finite and >= 0");
         if (threads != 1 && threads != 2) throw InvalidArgument("threads " + std::to_string(threads) + " is not 1 or 2");
         belief.validate();
-        if (belief.enabled && !uses_classifier(mode))
+        if (belief.enabled.value_or(false) && !uses_classifier(mode))
             throw InvalidArgument("evidence over time (--belief) needs a mode with a classifier, and '" + name +
                                   "' has none");
     }
