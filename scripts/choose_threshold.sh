@@ -13,20 +13,27 @@
 #      build/threshold/runs/);
 #   4. scripts/threshold_table.py: per t the median over the streets of the paired ratio
 #      ATE(full at t) / ATE(none), wins against t = 0.5, the live F1 and the static-point loss; the
-#      t with the lowest median ratio is the choice (docs/data/threshold/choice.json).
+#      choice (docs/data/threshold/choice.json): among the t whose pose a paired sign test cannot
+#      tell from the lowest median's, the one that refuses the fewest static points (the script's
+#      doc says why).
 #
 #   bash scripts/choose_threshold.sh [--jobs N] [THRESHOLD ...]     about 20 min on 2 cores
 #
 # The chosen t goes into scripts/train_default_model.sh by hand (its THRESHOLD), with the table.
 #
-#   bash scripts/choose_threshold.sh --belief [--jobs N] [THRESHOLD ...]     about 14 min on 2 cores
+#   bash scripts/choose_threshold.sh --belief [--jobs N] [THRESHOLD ...]     about 33 min on 2 cores
 #
-# chooses the belief's threshold the same way (issue 19, items 1 and 2; docs/belief.md): `full`
-# with the shipped model, the belief off (`off`) and on at each THRESHOLD (`bT`: `run --belief
-# --belief-threshold T`, default -2 -1 0 1 2; the other belief settings at their defaults), on
-# every training street (into build/belief_choice/runs/); then threshold_table.py --prefix b
-# --pair-with off, `off` competing as a row of its own (docs/data/belief_choice/choice.json). The
-# choice goes into DynamicBeliefConfig's defaults by hand.
+# chooses the belief's rule and threshold the same way (issue 19, items 1 and 2; docs/belief.md):
+# `full` with the shipped model, the belief off (`off`: `run --no-belief`) and on at each THRESHOLD
+# (default -3 -2 -1 0 1 2; the other belief settings at their defaults), once only adding refusals
+# (`bT`: `run --belief --belief-threshold T`) and once overruling the frame's verdicts (`oT`: with
+# --belief-overrule), on every training street (into build/belief_choice/runs/); then
+# threshold_table.py --prefix b,o --pair-with off --admissible-from 0, `off` competing as a row of
+# its own (docs/data/belief_choice/choice.json). Thresholds below 0 are run and shown but not
+# admissible: there a point or object seen for the first time is refused at a probability below
+# the classifier's decision threshold (at -3 and t = 0.9, from p = 0.31), so new points no longer
+# start from the single-frame decision (issue 19, item 1). The choice goes into
+# DynamicBeliefConfig's defaults by hand.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=2
@@ -43,16 +50,17 @@ suite=data/suites/threshold_training.txt
 bin=build/release/bin/mlpslam
 trained=build/default_model_data/trained.txt
 if [[ $belief == 1 ]]; then
-  [[ ${#thresholds[@]} -gt 0 ]] || thresholds=(-2 -1 0 1 2)
+  [[ ${#thresholds[@]} -gt 0 ]] || thresholds=(-3 -2 -1 0 1 2)
 else
   [[ ${#thresholds[@]} -gt 0 ]] || thresholds=(0.3 0.4 0.5 0.6 0.7 0.8 0.9)
   [[ -s $trained ]] || { echo "choose_threshold.sh: $trained missing (bash scripts/train_default_model.sh first)" >&2; exit 1; }
 fi
 bash scripts/bench_suite.sh --suite "$suite" --jobs "$jobs"
 if [[ $belief == 1 ]]; then
-  runs=build/belief_choice/runs table=(--prefix b --pair-with off --json docs/data/belief_choice/choice.json)
-  variants=("off=--mode full")
+  runs=build/belief_choice/runs table=(--prefix b,o --pair-with off --admissible-from 0 --json docs/data/belief_choice/choice.json)
+  variants=("off=--mode full --no-belief")
   for t in "${thresholds[@]}"; do variants+=("b$t=--mode full --belief --belief-threshold $t"); done
+  for t in "${thresholds[@]}"; do variants+=("o$t=--mode full --belief --belief-overrule --belief-threshold $t"); done
 else
   runs=build/threshold/runs table=(--json docs/data/threshold/choice.json)
   source scripts/sim_datasets.sh

@@ -21,12 +21,13 @@ data=build/default_model_data
 rm -rf "$data"
 for role in train traffic train_noisy traffic_noisy; do sim_generate "$bin" "$data" "$role"; done
 # The decision threshold chosen for the pose on the suite's training streets by
-# scripts/choose_threshold.sh (docs/data/threshold/choice.json: 0.4, median ATE / none 0.790
-# against 0.823-0.953 at 0.3 and 0.5-0.9; session 18, once unjudged keypoints followed their
-# box's verdict; session 17 had chosen 0.8 under the old rule); stored in the model
-# with the temperature fitted on the validation parts (`mlpslam calibrate`). Empty: the argmax
-# (0.5), the model written as trained.
-threshold="0.4"
+# scripts/choose_threshold.sh (docs/data/threshold/choice.json; session 19's rule: no threshold of
+# 0.3-0.95 is told from the best median ATE / none by a paired sign test, so the one that catches
+# the most movers within issue 19's 3 % static-point loss: 0.9, loss 2.0 %, against 0.4 chosen by
+# the lowest median alone in session 18 and 0.8 in session 17); stored in the model with the
+# temperature fitted on the validation parts (`mlpslam calibrate`). Empty: the argmax (0.5), the
+# model written as trained.
+threshold="0.9"
 mapfile -t split < <(default_model_split "$data")
 "$bin" --quiet train "${split[@]}" \
   --context-features depth_z,depth_robust_z,box_u,box_v,depth_m,group_size,box_e_re,box_e_d \
