@@ -141,7 +141,9 @@ TEST_CASE("box Kalman filter: a shrinking area stops at zero velocity", "[detect
 }
 
 TEST_CASE("SORT tracker: ids kept through jitter and misses, tracks start and end", "[detection]") {
-    SortTracker tracker;  // defaults: min_hits 2, max_age 2, coasting output
+    SortConfig two_hits;  // max_age 2 and coasting output as by default; confirmed at the second hit
+    two_hits.min_hits = 2;
+    SortTracker tracker(two_hits);
     Rng rng(5);
     // object A: frames 0-29, moving right 4 px/frame; missed at 6 and at 13-14. object B: frames
     // 8-19, moving left; missed at 15. A lone false positive at frame 10.
@@ -195,7 +197,26 @@ TEST_CASE("SORT tracker: without coasting output a missed box is not shown", "[d
         std::vector<Detection> dets;
         if (t != 3) dets.push_back(detection_of(centred(300 + 2.0 * t, 200, 60, 40), 0));
         const auto out = tracker.update(dets, 1242, 375);
-        CHECK(out.size() == (t == 0 || t == 3 ? 0u : 1u));
+        CHECK(out.size() == (t == 3 ? 0u : 1u));
+    }
+}
+
+TEST_CASE("SORT tracker by default masks a new object from its first detection", "[detection]") {
+    // a SLAM system's map takes in whatever is unmasked, in the first frames most of all: a truck
+    // ahead detected at frame 0 is output at frame 0, and missed at frame 1 it coasts; a lone
+    // false positive shows for its frame and coasts max_age frames (a few static points refused)
+    SortTracker tracker;
+    REQUIRE(SortConfig{}.min_hits == 1);
+    for (int t = 0; t < 10; ++t) {
+        std::vector<Detection> dets;
+        if (t != 1) dets.push_back(detection_of(centred(600 + 1.0 * t, 200, 300, 160), 0, 1));
+        if (t == 4) dets.push_back(detection_of(centred(150, 300, 40, 30), -1));
+        const auto out = tracker.update(dets, 1242, 375);
+        INFO("frame " << t);
+        REQUIRE_FALSE(out.empty());
+        CHECK(box_iou(out.front().object.box, centred(600 + 1.0 * t, 200, 300, 160)) > 0.8);
+        CHECK(out.front().coasting == (t == 1));
+        CHECK(out.size() == (t >= 4 && t <= 6 ? 2u : 1u));  // the false positive: its frame, then max_age 2
     }
 }
 

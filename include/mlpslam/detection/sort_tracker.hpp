@@ -30,10 +30,17 @@ struct SortConfig {
     /// at the default 10 % rate rarely come three in a row (0.1 %), and an object's image motion
     /// over 0.2 s is still predictable at constant velocity.
     int max_age = 2;
-    /// Matched detections that confirm a track (it is output from then on). 2: a false positive
-    /// that does not come back next frame at an overlapping place never shows, while a new object
-    /// costs one frame (0.1 s; SORT's 3 at 30 Hz costs 0.07 s, 3 here would cost 0.2 s).
-    int min_hits = 2;
+    /// Matched detections that confirm a track (it is output from then on). 1 (since session 19;
+    /// was 2): a new object is masked from its first detection. For a SLAM system an object left
+    /// unmasked for one frame is not one frame's error: its points enter the map, and in the
+    /// first frames they become the map (on the suite's `overtake` with the stand-in's boxes, a
+    /// truck ahead confirmed only at frame 2 had every mode with boxes follow it, 7-42 m; with 1,
+    /// 0.11-0.26 m, docs/detection.md). A false positive shows instead, for its frame and the
+    /// max_age frames it coasts: a few static points refused three times. Tried and not kept: a
+    /// track coasting only from its second hit (the false positive shown once) left a truck
+    /// detected at frame 0 and missed at frame 1 unmasked, and `full` followed it (35 m).
+    /// 2 keeps most false positives out (SORT's 3 at 30 Hz).
+    int min_hits = 1;
     /// Output a confirmed track's predicted box in the frames it is coasting (missed, at most
     /// max_age): a missed mover stays masked. SORT outputs only tracks matched in the frame.
     bool output_coasting = true;
@@ -63,9 +70,8 @@ struct TrackedBox {
 /// @note Bewley, Ge, Ott, Ramos, Upcroft, "Simple Online and Realtime Tracking", ICIP 2016.
 /// Two departures, both for a 10 Hz stream with misses: a track once confirmed stays confirmed
 /// (DeepSORT's rule; SORT hides a track again until min_hits new hits in a row after any miss),
-/// and coasting tracks are output (SortConfig::output_coasting). No warm-up exception: SORT
-/// outputs every track in the first min_hits frames, which would let those frames' false
-/// positives through.
+/// and coasting tracks are output (SortConfig::output_coasting). No warm-up exception (SORT
+/// outputs every track in the first min_hits frames): with min_hits 1 there is nothing to except.
 class SortTracker {
 public:
     /// @throws InvalidArgument from SortConfig::validate().
