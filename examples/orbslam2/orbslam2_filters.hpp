@@ -38,7 +38,8 @@ struct FilterSettings {
     /// (docs/frontend_adapter.md).
     bool probation = true;
     /// Evidence over time (stages/dynamic_belief.hpp), per ORB-SLAM2 map point (MapPoint::mnId + 1)
-    /// and per object track; off by default. Needs a mode with a classifier.
+    /// and per object track; unset, on in full only (FilterModeInfo::evidence_by_default); true
+    /// needs a mode with a classifier.
     DynamicBeliefConfig belief;
 };
 
