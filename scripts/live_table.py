@@ -16,20 +16,12 @@ are the runs to compare with (e.g. `git archive 4cf46c3 docs/data/suite | tar -x
 """
 import argparse
 import os
-import statistics
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from belief_table import f1, load, loss, spread, write_json  # noqa: E402  (one reader of run JSONs)
+from belief_table import f1, load, loss, med, spread, write_json  # noqa: E402  (one reader of run JSONs)
 
 DRIVE = "2011_09_26_drive_0001_sync"
-
-
-def med(values, pct=False):
-    v = [x for x in values if x is not None]
-    if not v:
-        return "-"
-    return f"{100 * statistics.median(v):.1f} %" if pct else f"{statistics.median(v):.3f}"
 
 
 def main():
