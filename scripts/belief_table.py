@@ -7,7 +7,10 @@ For each scenario of the suite (and the real drive over its start frames) prints
 (min-max) ATE of the suite's none, oracle, boxdrop and full and of every belief variant found in
 RUNS/NAME/REPLICATE/VARIANT.json (scripts/measure_belief.sh), how many replicates the variant
 beats full on, and the median live F1 over observable candidates and static-point loss (the share
-of static in-box points refused) of full and of each variant.
+of static in-box points refused) of full and of each variant. "full" is what the suite last ran:
+since session 19 the belief is on in it at its defaults, so a variant is compared with the shipped
+pipeline, not with the single-frame one (docs/data/belief/ was made when full had no belief; the
+single-frame pipeline is scripts/measure_belief.sh's single_frame variant, `run --no-belief`).
 """
 import argparse
 import json

@@ -9,15 +9,16 @@
 #      that script first), its softmax temperature fitted on the training sources' validation
 #      parts and each decision threshold t of THRESHOLDS stored with it (`mlpslam calibrate
 #      --threshold t`, into build/threshold/models/);
-#   3. `full` with each model on every training street (scripts/measure_variants.sh --suite, into
-#      build/threshold/runs/);
+#   3. `full` with each model on every training street, the belief off (`run --no-belief`: the
+#      threshold is the single-frame decision's, chosen first; the belief is chosen on top of it
+#      with --belief, below) (scripts/measure_variants.sh --suite, into build/threshold/runs/);
 #   4. scripts/threshold_table.py: per t the median over the streets of the paired ratio
 #      ATE(full at t) / ATE(none), wins against t = 0.5, the live F1 and the static-point loss; the
 #      choice (docs/data/threshold/choice.json): among the t whose pose a paired sign test cannot
-#      tell from the lowest median's, the one that refuses the fewest static points (the script's
-#      doc says why).
+#      tell from the lowest median's, the one with the highest live F1 within a 3 % static-point
+#      loss (the script's doc says why).
 #
-#   bash scripts/choose_threshold.sh [--jobs N] [THRESHOLD ...]     about 20 min on 2 cores
+#   bash scripts/choose_threshold.sh [--jobs N] [THRESHOLD ...]     about 25 min on 2 cores
 #
 # The chosen t goes into scripts/train_default_model.sh by hand (its THRESHOLD), with the table.
 #
@@ -52,7 +53,7 @@ trained=build/default_model_data/trained.txt
 if [[ $belief == 1 ]]; then
   [[ ${#thresholds[@]} -gt 0 ]] || thresholds=(-3 -2 -1 0 1 2)
 else
-  [[ ${#thresholds[@]} -gt 0 ]] || thresholds=(0.3 0.4 0.5 0.6 0.7 0.8 0.9)
+  [[ ${#thresholds[@]} -gt 0 ]] || thresholds=(0.3 0.4 0.5 0.6 0.7 0.8 0.9 0.95)
   [[ -s $trained ]] || { echo "choose_threshold.sh: $trained missing (bash scripts/train_default_model.sh first)" >&2; exit 1; }
 fi
 bash scripts/bench_suite.sh --suite "$suite" --jobs "$jobs"
@@ -70,7 +71,7 @@ else
   for t in "${thresholds[@]}"; do
     m=build/threshold/models/t$t.txt
     [[ -s $m ]] || "$bin" --quiet calibrate --model "$trained" "${split[@]}" --threshold "$t" --out "$m"
-    variants+=("t$t=--mode full --model $m")
+    variants+=("t$t=--mode full --no-belief --model $m")
   done
 fi
 bash scripts/measure_variants.sh --suite "$suite" --out "$runs" --jobs "$jobs" "${variants[@]}"

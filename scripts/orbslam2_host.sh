@@ -30,18 +30,20 @@
 #   --model F / --model-without-boxes F the MLP of full / of mlp (defaults: data/models/default.txt, the shipped model `run` uses,
 #                                       data/models/mlp_kitti_0001_k1.txt)
 #   --fit-on CSV                        the rules' training CSV (default data/kitti_raw_2011_09_26_0001_k1.csv)
+#   --hosted-flags "FLAGS"              more flags for run_orbslam2 in the hosted modes (e.g. "--no-belief":
+#                                       full without evidence over time, as up to session 18)
 #   --frames N                          run the first N frames only
 #   --build-only                        build, run nothing
 #   --rebuild                           build the trees again
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 peers="$repo/../shared/peers/orbslam2"
-usage() { sed -n '2,40p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,37p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 [ $# -ge 3 ] || usage
 src=$1 vocabulary=$2 build=$3
 shift 3
 kitti_raw="$repo/../shared/data/kitti_raw/2011_09_26" drive=2011_09_26_drive_0001_sync
-odometry="" sequence="" settings="" out="" frames=0 build_only=0 rebuild=0 runs=5
+odometry="" sequence="" settings="" out="" frames=0 build_only=0 rebuild=0 runs=5 hosted_flags=
 modes="unmodified none oracle boxdrop boxes mlp full"
 model="$repo/data/models/default.txt" model_nb="$repo/data/models/mlp_kitti_0001_k1.txt"
 fit_on="$repo/data/kitti_raw_2011_09_26_0001_k1.csv"
@@ -58,6 +60,7 @@ while [ $# -gt 0 ]; do
     --model) model=$2; shift 2 ;;
     --model-without-boxes) model_nb=$2; shift 2 ;;
     --fit-on) fit_on=$2; shift 2 ;;
+    --hosted-flags) hosted_flags=$2; shift 2 ;;
     --frames) frames=$2; shift 2 ;;
     --build-only) build_only=1; shift ;;
     --rebuild) rebuild=1; shift ;;
@@ -190,6 +193,8 @@ for mode in $modes; do
     mlp) extra=(--model "$model_nb") ;;
     epipolar|pointslot|cfp) extra=(--fit-on "$fit_on") ;;
   esac
+  # shellcheck disable=SC2206  # word-split on purpose: a list of flags
+  [ "$mode" != unmodified ] && [ -n "$hosted_flags" ] && extra+=($hosted_flags)
   {
     dir="$out/$mode/$r"
     mkdir -p "$dir"

@@ -15,7 +15,8 @@ ATE(variant) / ATE(none), the same per scenario, the runs on which it is lower t
 median live F1 over observable candidates and the static-point loss.
 
 The choice, in two steps (session 19: the lowest median alone had picked the seeds' noise; the
-thresholds' medians differed by 0.03-0.1 while no two of them were told apart by the runs):
+neighbouring thresholds' medians differed by 0.001-0.11 while the runs told none of them apart
+from the lowest):
   1. pose: the variant with the lowest median ratio is the best; a variant is worse than it when
      a one-sided paired sign test over the runs says so (p < ALPHA, 0.05: the best lower on at
      least 19 of 27 runs without ties). The others are tied with it on the pose.
@@ -24,6 +25,11 @@ thresholds' medians differed by 0.03-0.1 while no two of them were told apart by
      caught. Among the tied variants within the budget, the highest median live F1; when none is
      within it, the lowest static-point loss. Further ties: the lower median ratio, then the one
      nearer PAIR's threshold (PAIR itself first).
+Step 1 is a weak filter: with 27 runs a variant is out only when the best is lower on 19 or more,
+the test counts runs and not by how much, and the best is picked on the same runs it is then
+tested against (uncorrected). It says that no tied setting is clearly worse, not that they are
+equal. Every variant needs every run: a missing or unreadable run JSON (a crash, a run not done)
+stops the table with its path, so no variant is scored on the runs that happened to survive.
 """
 import argparse
 import math
@@ -86,11 +92,19 @@ def main():
         sys.exit(f"threshold_table.py: not every street has {pair}.json in {a.runs} to pair against")
     if pair not in variants:
         variants.insert(0, pair)
-    none = {r: load(os.path.join(a.suite, r[0], r[1], "none.json")) for r in runs}
+    def ate_of(path):
+        j = load(path)
+        x = j.get("ate_rmse_m") if isinstance(j, dict) else None
+        if not isinstance(x, (int, float)) or not math.isfinite(x) or x <= 0:
+            sys.exit(f"threshold_table.py: {path}: missing, unreadable or without a finite positive ate_rmse_m "
+                     "(every variant needs every run: run scripts/choose_threshold.sh again)")
+        return j
+
+    none = {r: ate_of(os.path.join(a.suite, r[0], r[1], "none.json")) for r in runs}
     table = {}
     for v in variants:
-        js = {r: load(os.path.join(a.runs, r[0], r[1], v + ".json")) for r in runs}
-        ratio = {r: js[r]["ate_rmse_m"] / none[r]["ate_rmse_m"] for r in runs if js[r] and none[r] and none[r]["ate_rmse_m"] > 0}
+        js = {r: ate_of(os.path.join(a.runs, r[0], r[1], v + ".json")) for r in runs}
+        ratio = {r: js[r]["ate_rmse_m"] / none[r]["ate_rmse_m"] for r in runs}
         table[v] = {"threshold": threshold_of(v), "runs": len(ratio),
                     "ratio_to_none": {f"{n}/{s}": x for (n, s), x in ratio.items()},
                     "median_ratio": median(list(ratio.values())),
@@ -110,6 +124,8 @@ def main():
         t = table[v]["threshold"]
         return a.admissible_from is None or t is None or t >= a.admissible_from
     candidates = [v for v in variants if admissible(v)]
+    if not candidates:
+        sys.exit(f"threshold_table.py: no variant at a threshold of at least {a.admissible_from} in {a.runs}")
     best = min(candidates, key=lambda v: (table[v]["median_ratio"], distance(v)))
     bate = table[best]["ate_rmse_m"]
     for v in variants:  # step 1: is v's pose worse than the best's, by the runs?
