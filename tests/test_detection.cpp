@@ -369,7 +369,7 @@ TEST_CASE("detect_sequence: deterministic in the seed, ideal unchanged, flags fo
     CHECK(differ > 30);
     CHECK(a.stats.truth_boxes == 120);
     CHECK(a.stats.missed > 0);
-    CHECK(a.stats.output_boxes > 100);  // three confirmed tracks from frame 1, coasting over misses
+    CHECK(a.stats.output_boxes > 100);  // three tracks output from frame 0 (min_hits 1), coasting over misses
     CHECK(a.stats.tracks >= 3);
     CHECK_THROWS_AS(detect_sequence(truth, std::vector<std::vector<std::uint8_t>>(3), kitti_geometry(), noisy),
                     InvalidArgument);

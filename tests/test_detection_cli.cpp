@@ -50,11 +50,14 @@ TEST_CASE("detector stand-in on the shared drive's tracklet boxes", "[detection]
     CHECK(miss > 0.05);   // 10 % misses plus boxes clipped away at the border
     CHECK(miss < 0.2);
     CHECK(s.false_positives > 0);
-    // min_hits 1: every false positive shows for its frame (and coasts), none more than once
-    CHECK(s.output_false <= s.false_positives);
+    // min_hits 1: every detection is output in its frame (a new track from its first hit), so
+    // every false positive shows once there, and the rest of the output is coasting
+    CHECK(s.output_false == s.false_positives);
+    CHECK(s.output_boxes - s.output_coasting == s.detections);
     // the tracker gives back at least about as many boxes as there are, with far fewer ids than
-    // boxes; more, since every track coasts max_age frames past its last detection (a mask that
-    // errs on the side a SLAM map needs: on this drive 1.31 x with seed 2)
+    // boxes; more, since every track, one-hit ones too (false positives, a track broken by
+    // jitter), coasts up to max_age frames past its last detection (a mask that errs on the side
+    // a SLAM map needs: on this drive 1.31 x with seed 2)
     CHECK(static_cast<double>(s.output_boxes) > 0.85 * static_cast<double>(s.truth_boxes));
     CHECK(static_cast<double>(s.output_boxes) < 1.4 * static_cast<double>(s.truth_boxes));
     CHECK(s.tracks < s.truth_boxes / 4);

@@ -396,6 +396,9 @@ TEST_CASE("FilterPipeline runs the evidence stage by default in full only, unles
             FrameData f = s.frame();
             p.process(f);
         }
+        // what the pipeline says of its stage is what it did, and the one rule the reports follow
+        CHECK(p.belief_active() == (p.belief().updates > 0));
+        CHECK(p.belief_active() == evidence_active(mode, setting));
         return p.belief().updates;
     };
     CHECK(updates(FilterMode::Full, std::nullopt) == 3);
@@ -408,6 +411,17 @@ TEST_CASE("FilterPipeline runs the evidence stage by default in full only, unles
     const DynamicBelief unset;
     CHECK(unset.enabled(evidence_by_default(FilterMode::Full)));
     CHECK_FALSE(unset.enabled(evidence_by_default(FilterMode::Epipolar)));
+    // a pipeline of a mode without a classifier never runs it, whatever the stage says of itself
+    PipelineConfig boxdrop;
+    boxdrop.mode = FilterMode::BoxDrop;
+    DynamicBeliefConfig on;
+    on.enabled = true;
+    const FilterPipeline p(boxdrop, NoClassifier{}, RobustPoseSolver{}, DynamicBelief(on));
+    CHECK_FALSE(p.belief_active());
+    CHECK_FALSE(evidence_active(FilterMode::None, true));
+    CHECK(evidence_active(FilterMode::ClassifierOnly, true));
+    CHECK_FALSE(evidence_active(FilterMode::ClassifierOnly, std::nullopt));
+    CHECK_FALSE(evidence_active(FilterMode::Full, false));
 }
 
 TEST_CASE("FilterPipeline says which unjudged keypoints it refuses, as its own labels do", "[pipeline]") {

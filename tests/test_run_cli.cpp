@@ -145,14 +145,36 @@ TEST_CASE("mlpslam run --belief keeps evidence over time, the same bytes every r
     const auto on = with({}, a);  // on in full by default
     CHECK(on["belief"]["enabled"] == true);
     CHECK(on["belief"]["keep_frame_refusals"] == true);  // by default the beliefs only add refusals
-    with({"--belief"}, b);
+    const auto asked = with({"--belief"}, b);
+    CHECK(asked["belief"]["overruled"] == on["belief"]["overruled"]);
     CHECK(slurp(a) == slurp(b));
-    CHECK(run_cli({"run", "--belief", "--no-belief", "--mode", "full"}, out, err) != 0);
-    const auto overrule = with({"--belief", "--belief-overrule"}, b);
+    std::vector<std::string> both = base;
+    both.insert(both.end(), {"--belief", "--no-belief", "--out", b});
+    CHECK(run_cli(both, out, err) == cli::kExitBadInput);
+    CHECK(err.find("excludes") != std::string::npos);
+    // Overruling, the stage acts within these 20 frames (the default rule, which only adds
+    // refusals, first does at frame 40-70 on this drive): so this tells whether the pipeline's
+    // stage is on by default, not only what the report says.
+    const auto overrule = with({"--belief-overrule"}, a);
+    CHECK(overrule["belief"]["enabled"] == true);
     CHECK(overrule["belief"]["keep_frame_refusals"] == false);
     CHECK(overrule["belief"]["overruled"].get<int>() > 0);  // the drive's parked cars keep points one frame doubted
+    with({"--belief", "--belief-overrule"}, b);
+    CHECK(slurp(a) == slurp(b));
+    CHECK(slurp(a) != slurp(plain));
+    const auto overrule_off = with({"--no-belief", "--belief-overrule"}, b);
+    CHECK(overrule_off["belief"]["overruled"] == 0);
+    CHECK(slurp(b) == slurp(plain));
     // so fewer static points are refused than frame by frame
     CHECK(overrule["live_labels"]["static_point_loss"].get<double>() < off["live_labels"]["static_point_loss"].get<double>());
+    // a rule mode stays a single-frame baseline unless told
+    const auto fit_on = (fs::path(MLPSLAM_SOURCE_DIR) / "data" / "kitti_raw_2011_09_26_0001_k1.csv").string();
+    REQUIRE(run_cli({"run", "--threads", "1", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--mode", "epipolar",
+                     "--fit-on", fit_on, "--frames", "20", "--json", "--belief-overrule", "--out", b},
+                    out, err) == 0);
+    const auto rule = nlohmann::json::parse(out);
+    CHECK(rule["belief"]["enabled"] == false);
+    CHECK(rule["belief"]["overruled"] == 0);
     CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--belief", "--belief-decay", "0", "--out", b},
                   out, err) == cli::kExitBadInput);
     CHECK(err.find("decay") != std::string::npos);

@@ -149,7 +149,8 @@ int run(const Options& o) {
     j["mode"] = o.mode;
     if (!o.model.empty()) j["model"] = fs::path(o.model).filename().string();
     if (o.no_probation) j["probation"] = false;
-    if (mode && uses_classifier(*mode)) j["belief"] = o.belief || (!o.no_belief && evidence_by_default(*mode));
+    if (mode && uses_classifier(*mode))
+        j["belief"] = evidence_active(*mode, o.belief || o.no_belief ? std::optional<bool>(o.belief) : std::nullopt);
     j["build"] =
 #ifdef MLPSLAM_ORBSLAM2_HOOKS
         "orbslam2+mlpslam";

@@ -100,7 +100,7 @@ void report(Context& context, const RunCommandOptions& o, const vo::StereoSequen
         j["scene"] = {{"frames", scene.frames}, {"close_points_median", number(scene.close_points_median)},
                       {"close_points_min", scene.close_points_min}, {"far_share", number(scene.far_share)},
                       {"mover_share", number(scene.mover_share)}};
-        const bool belief = o.belief.enabled.value_or(evidence_by_default(parse_filter_mode(o.mode).value_or(FilterMode::None)));
+        const bool belief = evidence_active(parse_filter_mode(o.mode).value_or(FilterMode::None), o.belief.enabled);
         j["belief"] = {{"enabled", belief}, {"decay", o.belief.decay}, {"cap", o.belief.cap},
                        {"threshold", o.belief.threshold}, {"object_weight", o.belief.object_weight},
                        {"forget_frames", o.belief.forget_frames}, {"keep_frame_refusals", o.belief.keep_frame_refusals},

@@ -215,6 +215,19 @@ public:
     [[nodiscard]] Classifier& classifier() noexcept { return classifier_; }
     [[nodiscard]] Solver& solver() noexcept { return solver_; }
     [[nodiscard]] Belief& belief() noexcept { return belief_; }
+    /// Whether the evidence stage acts on this pipeline's frames: never in a mode without a
+    /// classifier; a stage with enabled(bool) (DynamicBelief) is told the mode's default
+    /// (evidence_by_default: on in full), one with enabled() decides alone, one without always
+    /// acts. Ask this, not belief().enabled(), which is the stage's own view (alone it acts).
+    [[nodiscard]] bool belief_active() const noexcept {
+        if (!uses_classifier(config_.mode)) return false;
+        if constexpr (requires { belief_.enabled(true); })
+            return belief_.enabled(evidence_by_default(config_.mode));
+        else if constexpr (requires { belief_.enabled(); })
+            return belief_.enabled();
+        else
+            return true;
+    }
     /// DepthFilter's per-box statistics of the last frame (empty in the modes without boxes).
     [[nodiscard]] std::span<const BoxDepthStats> box_stats() const noexcept { return depth_filter_.box_stats(); }
 
@@ -256,17 +269,6 @@ private:
             if (box.box.is_valid() && box.box.contains(c.u2, c.v2) && refuses_box(box, b, frame.box_is_moving)) return true;
         }
         return false;
-    }
-
-    // Whether the evidence stage changes anything: a stage with enabled(bool) is told the mode's
-    // default (evidence_by_default), one with enabled() decides alone, one without always may.
-    [[nodiscard]] bool belief_active() const noexcept {
-        if constexpr (requires { belief_.enabled(true); })
-            return belief_.enabled(evidence_by_default(config_.mode));
-        else if constexpr (requires { belief_.enabled(); })
-            return belief_.enabled();
-        else
-            return true;
     }
 
     // The candidates as a PointBatch; in ClassifierOnly mode there are no boxes, so the batch has

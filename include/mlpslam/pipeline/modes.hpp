@@ -108,6 +108,13 @@ static_assert(
 [[nodiscard]] constexpr std::optional<Rule> rule_of(FilterMode m) noexcept { return mode_info(m).rule; }
 /// True for the mode whose evidence stage acts unless told otherwise (Full).
 [[nodiscard]] constexpr bool evidence_by_default(FilterMode m) noexcept { return mode_info(m).evidence_by_default; }
+/// Whether evidence over time acts in mode `m` given the user's setting
+/// (DynamicBeliefConfig::enabled): never in a mode without a classifier; unset, the mode's
+/// default. The one rule FilterPipeline::belief_active and the reports of `run` and
+/// `run_orbslam2` follow.
+[[nodiscard]] constexpr bool evidence_active(FilterMode m, std::optional<bool> setting) noexcept {
+    return uses_classifier(m) && setting.value_or(evidence_by_default(m));
+}
 /// True for the modes that read object boxes.
 [[nodiscard]] constexpr bool uses_boxes(FilterMode m) noexcept { return mode_info(m).needs_boxes; }
 /// True for the modes that solve two poses (a coarse one, then a fine one from it).
