@@ -105,6 +105,13 @@ TEST_CASE("mlpslam run --detector: ideal is today's run, noisy is seeded and rep
     CHECK(jn["detector"]["missed"].get<int>() > 0);
     CHECK(jn.contains("ate_rmse_m"));
     CHECK(a != plain);  // other boxes, other points kept: another trajectory
+    CHECK(jn["detector"]["min_hits"] == 1);  // the tracker's settings are in the report, as the noise's
+    CHECK(jn["detector"]["max_age"] == 2);
+    nlohmann::json j2;
+    run("c", {"--detector", "noisy", "--detector-seed", "3", "--detector-miss", "0.3", "--detector-min-hits", "2"}, &j2);
+    CHECK(j2["detector"]["min_hits"] == 2);
+    // a track waits for its second hit: fewer boxes out than with the default
+    CHECK(j2["detector"]["output_boxes"].get<int>() < jn["detector"]["output_boxes"].get<int>());
 
     std::string out, err;
     const auto traj = (dir / "bad.txt").string();
@@ -117,7 +124,8 @@ TEST_CASE("mlpslam run --detector: ideal is today's run, noisy is seeded and rep
                    "--detector-jitter-px", "-1"},
                   out, err) == 2);
     // Noise settings without the noisy detector are refused, not ignored.
-    for (const auto& [option, value] : {std::pair{"--detector-seed", "1"}, std::pair{"--detector-miss", "0.2"}}) {
+    for (const auto& [option, value] : {std::pair{"--detector-seed", "1"}, std::pair{"--detector-miss", "0.2"},
+                                        std::pair{"--detector-min-hits", "2"}}) {
         INFO(option);
         CHECK(run_cli({"run", "--kitti-raw", kDateDir.string(), "--drive", kDrive, "--out", traj, option, value}, out, err) !=
               0);

@@ -1,7 +1,7 @@
 #pragma once
 // The detector stand-in's flags, one set for every command that takes boxes (run, label):
-// --detector ideal|noisy, and --detector-seed, -miss, -jitter-px, -false-positives, which need
-// --detector noisy; and the JSON block that reports what the stand-in did.
+// --detector ideal|noisy, and --detector-seed, -miss, -jitter-px, -false-positives, -min-hits,
+// which need --detector noisy; and the JSON block that reports what the stand-in did.
 
 #include "mlpslam/cli.hpp"
 
@@ -40,6 +40,11 @@ struct DetectorOptions {
             cmd->add_option("--detector-false-positives", config.noise.false_positive_rate,
                             "Expected false positives per frame per true box of the frame (with --detector noisy)")
                 ->check(CLI::Range(0.0, 10.0))
+                ->capture_default_str(),
+            cmd->add_option("--detector-min-hits", config.tracker.min_hits,
+                            "Detections before the SORT tracker outputs a track (with --detector noisy; 2 before "
+                            "session 19: a new object unmasked in its first frame)")
+                ->check(CLI::Range(1, 10))
                 ->capture_default_str()};
     }
 
@@ -61,6 +66,7 @@ struct DetectorOptions {
             j["seed"] = config.seed;
             j["miss_rate"] = n.miss_rate, j["jitter_px"] = n.jitter_px, j["scale_jitter"] = n.scale_jitter;
             j["false_positive_rate"] = n.false_positive_rate, j["class_confusion"] = n.class_confusion;
+            j["min_hits"] = config.tracker.min_hits, j["max_age"] = config.tracker.max_age;
         }
         j["truth_boxes"] = s.truth_boxes, j["detections"] = s.detections, j["missed"] = s.missed;
         j["false_positives"] = s.false_positives, j["output_boxes"] = s.output_boxes;
