@@ -29,6 +29,11 @@ def load(path):
         return None
 
 
+def street_dirs(root):
+    """The street folders (a scenario, or the drive) of a runs folder, sorted by name."""
+    return sorted(n for n in os.listdir(root) if os.path.isdir(os.path.join(root, n)))
+
+
 def write_json(path, obj, indent=1):
     """Writes obj to path through a temporary file renamed over it (a reader never sees half)."""
     tmp = path + ".tmp"
@@ -74,7 +79,7 @@ def main():
     a = ap.parse_args()
     if not os.path.isdir(a.runs):
         sys.exit(f"belief_table.py: no runs in {a.runs} (scripts/measure_belief.sh)")
-    names = sorted(n for n in os.listdir(a.runs) if os.path.isdir(os.path.join(a.runs, n)))
+    names = street_dirs(a.runs)
     variants = sorted({os.path.splitext(f)[0] for n in names for r in os.listdir(os.path.join(a.runs, n))
                        for f in os.listdir(os.path.join(a.runs, n, r)) if f.endswith(".json")})
     if a.variants:

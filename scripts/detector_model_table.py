@@ -16,7 +16,7 @@ import statistics
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from belief_table import f1, load, loss, write_json  # noqa: E402  (one reader of run JSONs)
+from belief_table import f1, load, loss, street_dirs, write_json  # noqa: E402  (one reader of run JSONs)
 
 DRIVE = "2011_09_26_drive_0001_sync"
 
@@ -43,7 +43,7 @@ def ate(path):
 def suite_table(a):
     print("| street | " + " | ".join(c[0] for c in SUITE_COLUMNS) + " |")
     print("|---|" + "---|" * len(SUITE_COLUMNS))
-    names = sorted(n for n in os.listdir(a.runs) if os.path.isdir(os.path.join(a.runs, n)))
+    names = street_dirs(a.runs)
     for n in [n for n in names if n != DRIVE] + [DRIVE]:
         reps = sorted(os.listdir(os.path.join(a.runs, n)), key=int)
         row = [n if n != DRIVE else "the drive (noisy: 5 starts x 3 detector seeds)"]

@@ -16,7 +16,7 @@ import statistics
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from belief_table import load, spread, write_json  # noqa: E402  (one reader of run JSONs)
+from belief_table import load, spread, street_dirs, write_json  # noqa: E402  (one reader of run JSONs)
 
 
 def main():
@@ -27,7 +27,7 @@ def main():
     a = p.parse_args()
     if not os.path.isdir(a.runs):
         sys.exit(f"far_stereo_table.py: no runs in {a.runs} (scripts/measure_far_stereo.sh)")
-    names = sorted(n for n in os.listdir(a.runs) if os.path.isdir(os.path.join(a.runs, n)))
+    names = street_dirs(a.runs)
     names.sort(key=lambda n: (n.startswith("2011"), n))
     columns = [(m, v) for m in ("none", "full") for v in ("mono", "auto", "stereo")]
     pooled = {c: [] for c in columns}

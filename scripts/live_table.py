@@ -19,7 +19,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from belief_table import f1, load, loss, med, spread, write_json  # noqa: E402  (one reader of run JSONs)
+from belief_table import f1, load, loss, med, spread, street_dirs, write_json  # noqa: E402  (one reader of run JSONs)
 
 DRIVE = "2011_09_26_drive_0001_sync"
 
@@ -33,7 +33,7 @@ def main():
     a = ap.parse_args()
     if not os.path.isdir(a.noisy):
         sys.exit(f"live_table.py: no noisy runs in {a.noisy} (docs/results.md, the live table, gives the commands)")
-    names = sorted(n for n in os.listdir(a.noisy) if os.path.isdir(os.path.join(a.noisy, n)))
+    names = street_dirs(a.noisy)
     names = [n for n in names if n != DRIVE] + ([DRIVE] if DRIVE in names else [])
     head = ["street", "none", "boxdrop (noisy on the drive)"]
     if a.before:

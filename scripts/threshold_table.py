@@ -38,7 +38,7 @@ import statistics
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from belief_table import f1, load, loss, write_json  # noqa: E402  (one reader of run JSONs)
+from belief_table import f1, load, loss, street_dirs, write_json  # noqa: E402  (one reader of run JSONs)
 
 
 def median(values):
@@ -80,7 +80,7 @@ def main():
 
     if not os.path.isdir(a.runs):
         sys.exit(f"threshold_table.py: no runs in {a.runs} (scripts/choose_threshold.sh)")
-    names = sorted(n for n in os.listdir(a.runs) if os.path.isdir(os.path.join(a.runs, n)))
+    names = street_dirs(a.runs)
     runs = []  # (name, seed)
     for n in names:
         runs += [(n, s) for s in sorted(os.listdir(os.path.join(a.runs, n)), key=int)]

@@ -18,7 +18,7 @@ import statistics
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from belief_table import load, spread, write_json  # noqa: E402  (one reader of run JSONs)
+from belief_table import load, spread, street_dirs, write_json  # noqa: E402  (one reader of run JSONs)
 
 
 def ate(path):
@@ -47,7 +47,7 @@ def main():
         variant, _, mode = c.partition("=")
         columns.append((variant, variant, mode) if mode else (c, None, c))
     variants = [c for c in columns if c[1] is not None]
-    names = sorted(n for n in os.listdir(a.runs) if os.path.isdir(os.path.join(a.runs, n)))
+    names = street_dirs(a.runs)
     names.sort(key=lambda n: (n.startswith("2011"), n))
     head = [c[0] for c in columns] + [f"{v[0]} < {v[2]}, median ratio" for v in variants]
     print("| sequence | runs | " + " | ".join(head) + " |")

@@ -144,9 +144,7 @@ Filters::Filters(const FilterSettings& settings) : impl_(std::make_unique<Impl>(
     impl_->settings = settings;
     impl_->probation = settings.probation && uses_classifier(settings.mode) && uses_boxes(settings.mode);
     settings.belief.validate();
-    if (settings.belief.enabled.value_or(false) && !uses_classifier(settings.mode))
-        throw InvalidArgument("evidence over time (--belief) needs a mode with a classifier, and '" +
-                              std::string(to_string(settings.mode)) + "' has none");
+    check_evidence_setting(settings.mode, settings.belief.enabled);
     PipelineConfig config;
     config.mode = settings.mode;
     config.final_pose = FinalPose::Host;  // ORB-SLAM2's PoseOptimization solves it

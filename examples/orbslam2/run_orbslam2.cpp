@@ -56,6 +56,11 @@ struct Options {
     bool quiet = false;
     bool no_probation = false;
     bool belief = false, no_belief = false;  // neither: the mode's default (on in full)
+
+    /// --belief, --no-belief or neither (DynamicBeliefConfig::enabled).
+    [[nodiscard]] std::optional<bool> belief_setting() const {
+        return belief || no_belief ? std::optional<bool>(belief) : std::nullopt;
+    }
 };
 
 nlohmann::json spread_json(std::vector<double> v) {
@@ -89,7 +94,7 @@ int run(const Options& o) {
     std::optional<orbslam2::Filters> filters;
     if (mode) {
         orbslam2::FilterSettings settings{*mode, o.model, o.fit_on, o.seed, !o.no_probation};
-        if (o.belief || o.no_belief) settings.belief.enabled = o.belief;
+        settings.belief.enabled = o.belief_setting();
         filters.emplace(settings);
         orbslam2::install_filters(&*filters);
     }
@@ -149,8 +154,7 @@ int run(const Options& o) {
     j["mode"] = o.mode;
     if (!o.model.empty()) j["model"] = fs::path(o.model).filename().string();
     if (o.no_probation) j["probation"] = false;
-    if (mode && uses_classifier(*mode))
-        j["belief"] = evidence_active(*mode, o.belief || o.no_belief ? std::optional<bool>(o.belief) : std::nullopt);
+    if (mode && uses_classifier(*mode)) j["belief"] = evidence_active(*mode, o.belief_setting());
     j["build"] =
 #ifdef MLPSLAM_ORBSLAM2_HOOKS
         "orbslam2+mlpslam";

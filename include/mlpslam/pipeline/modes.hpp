@@ -115,6 +115,14 @@ static_assert(
 [[nodiscard]] constexpr bool evidence_active(FilterMode m, std::optional<bool> setting) noexcept {
     return uses_classifier(m) && setting.value_or(evidence_by_default(m));
 }
+/// Refuses evidence over time asked for (`setting` true) in a mode without a classifier, where
+/// FilterPipeline would ignore it: what the runners (vo::VoRunConfig, the ORB-SLAM2 hooks) check.
+/// @throws InvalidArgument naming the mode.
+inline void check_evidence_setting(FilterMode m, std::optional<bool> setting) {
+    if (setting.value_or(false) && !uses_classifier(m))
+        throw InvalidArgument("evidence over time (--belief) needs a mode with a classifier, and '" +
+                              std::string(to_string(m)) + "' has none");
+}
 /// True for the modes that read object boxes.
 [[nodiscard]] constexpr bool uses_boxes(FilterMode m) noexcept { return mode_info(m).needs_boxes; }
 /// True for the modes that solve two poses (a coarse one, then a fine one from it).

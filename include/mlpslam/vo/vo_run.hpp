@@ -124,9 +124,7 @@ struct VoRunConfig {
             throw InvalidArgument("max depth " + std::to_string(max_depth_m) + " m is not finite and >= 0");
         if (threads != 1 && threads != 2) throw InvalidArgument("threads " + std::to_string(threads) + " is not 1 or 2");
         belief.validate();
-        if (belief.enabled.value_or(false) && !uses_classifier(mode))
-            throw InvalidArgument("evidence over time (--belief) needs a mode with a classifier, and '" + name +
-                                  "' has none");
+        check_evidence_setting(mode, belief.enabled);
     }
 };
 
